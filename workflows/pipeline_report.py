@@ -188,10 +188,14 @@ def headline_figures(table: pd.DataFrame, out: Path) -> list:
 
 
 def _clip_to_flown(ax, table: pd.DataFrame, key: str, scale: float) -> None:
-    """Axis range from the flights that flew their whole time (a diverged flight's 1e40 m would flatten
-    the rest); cases whose band is open (a band flight stopped early) are marked "open" at the top."""
+    """Axis range from the flights that flew their whole time, bands included (a diverged flight's 1e40 m
+    would flatten the rest); cases whose band is open (a band flight stopped early) are marked "open" at the top."""
     vals = list(scale * table[f"dickinson_{key}"])
     vals += [scale * v for v, stop in zip(table[f"fitted_{key}"], table["fitted_stopped_early"]) if not stop]
+    band = {"lift_bw": ("band_lift_bw_min", "band_lift_bw_max"), "dh_m": ("band_dh_min_m", "band_dh_max_m")}[key]
+    for lo, hi, n in zip(table[band[0]], table[band[1]], table["band_stopped_early"]):
+        if not n:  # a band whose flights all flew their whole time is drawn whole
+            vals += [scale * lo, scale * hi]
     vals = [v for v in vals if np.isfinite(v)]
     if not vals:
         return
