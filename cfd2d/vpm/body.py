@@ -7,7 +7,12 @@ from the leading edge):
 * ``plate``: a flat plate with semicircular (fully rounded) edges of
   diameter τ, extending over s ∈ [−(1−p)c, pc] — a segment of length c − τ
   dilated by τ/2, like a thin insect wing section;
-* ``ellipse``: semi-axes c/2 and τ/2 centred at mid-chord;
+* ``ellipse``: semi-axes c/2 and τ/2 centred at mid-chord, with the exact Euclidean
+  distance (the root of the Lagrange condition for the nearest boundary point, found by
+  bisection as in Eberly 2013, "Distance from a point to an ellipse, an ellipsoid, or a
+  hyperellipsoid", Geometric Tools); a first-order estimate k₀(k₀ − 1)/|∇k₀| is exact only
+  on the axes and, near the tips of a thin ellipse (tip radius τ²/2c, far below h), puts
+  mask where there is no body;
 * ``cylinder``: circle of diameter c centred at mid-chord (the Koumoutsakos &
   Leonard 1995 check; τ is ignored).
 
@@ -41,14 +46,62 @@ def signed_distance(kind, s, n, c, tau, p):
     sm = s - (p - 0.5) * c
     if kind == 2:
         return math.sqrt(sm * sm + n * n) - 0.5 * c
-    # ellipse: first-order distance estimate k0 (k0 − 1)/k1, exact on the axes
-    a = 0.5 * c
-    b = 0.5 * tau
-    k0 = math.sqrt((sm / a) ** 2 + (n / b) ** 2)
-    k1 = math.sqrt((sm / (a * a)) ** 2 + (n / (b * b)) ** 2)
-    if k1 == 0.0:
-        return -b
-    return k0 * (k0 - 1.0) / k1
+    return ellipse_distance(sm, n, 0.5 * c, 0.5 * tau)
+
+
+@njit(cache=True)
+def ellipse_distance(x, y, a, b):
+    """Signed distance (m, < 0 inside) of (x, y) to the ellipse x²/a² + y²/b² = 1, a ≥ b > 0.
+
+    By symmetry the point is folded into the first quadrant (x, y ≥ 0). The nearest boundary
+    point is X = (a²x/(a² + t), b²y/(b² + t)) with t the root of
+    G(t) = (ax/(a² + t))² + (by/(b² + t))² − 1 on t > −b², which is monotone there; the root
+    is bracketed and bisected to round-off (after Eberly 2013).
+    """
+    x = abs(x)
+    y = abs(y)
+    if y < 1e-100 * b:
+        y = 0.0  # subnormal z1 = y/b would lose its digits; the distance moves by ≤ y (1-Lipschitz)
+    inside = (x / a) ** 2 + (y / b) ** 2 < 1.0
+    if y == 0.0:
+        # on the major axis: the nearest point is the tip, or off-axis for interior points
+        # close to the centre (x < (a² − b²)/a)
+        num, den = a * x, a * a - b * b
+        if num < den:
+            q = num / den
+            dx, dy = a * q - x, b * math.sqrt(max(1.0 - q * q, 0.0))
+            dist = math.sqrt(dx * dx + dy * dy)
+        else:
+            dist = abs(x - a)
+        return -dist if inside else dist
+    if x == 0.0:
+        return y - b
+    # G in u = 1 + t/b² (> 0 on the branch), bisected in u rather than t so that points near the
+    # major axis (u → y/b) keep full relative precision
+    r1 = (a / b) ** 2 - 1.0
+    z0, z1 = x / a, y / b
+    g = z0 * z0 + z1 * z1 - 1.0
+    if g == 0.0:
+        return 0.0
+    n0 = (r1 + 1.0) * z0
+    u0 = z1
+    u1 = 1.0 if g < 0.0 else math.sqrt(n0 * n0 + z1 * z1)
+    u = 0.5 * (u0 + u1)
+    for _ in range(2200):
+        u = 0.5 * (u0 + u1)
+        if u == u0 or u == u1:
+            break
+        f = (n0 / (u + r1)) ** 2 + (z1 / u) ** 2 - 1.0
+        if f > 0.0:
+            u0 = u
+        elif f < 0.0:
+            u1 = u
+        else:
+            break
+    px = n0 * a / (u + r1)
+    py = y / u
+    dist = math.sqrt((px - x) ** 2 + (py - y) ** 2)
+    return -dist if g < 0.0 else dist
 
 
 @njit(cache=True)
