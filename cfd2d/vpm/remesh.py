@@ -59,27 +59,6 @@ def _weights(p, out):
 
 
 @njit(cache=True)
-def _interp(f, px, py):
-    """M4' interpolation of node values f at fractional index (px, py); 0 outside."""
-    nx, ny = f.shape
-    wx = np.empty(4)
-    wy = np.empty(4)
-    ax = _weights(px, wx)
-    by = _weights(py, wy)
-    acc = 0.0
-    for ka in range(4):
-        a = ax + ka
-        if a < 0 or a >= nx:
-            continue
-        for kb in range(4):
-            b = by + kb
-            if b < 0 or b >= ny:
-                continue
-            acc += f[a, b] * wx[ka] * wy[kb]
-    return acc
-
-
-@njit(cache=True)
 def _interp2(u, v, px, py, wx, wy):
     """M4' interpolation of two node fields at fractional index (px, py), weights computed
     once; 0 outside (a stencil inside the array skips the bounds tests)."""
@@ -190,5 +169,7 @@ def interpolate(f, x0, y0, h, xs, ys):
     """M4' interpolation of a node field at points (xs, ys) (1-D arrays); 0 outside."""
     out = np.empty(xs.size)
     for k in prange(xs.size):
-        out[k] = _interp(f, (xs[k] - x0) / h, (ys[k] - y0) / h)
+        wx = np.empty(4)
+        wy = np.empty(4)
+        out[k] = _interp2(f, f, (xs[k] - x0) / h, (ys[k] - y0) / h, wx, wy)[0]
     return out
