@@ -151,6 +151,19 @@ def body_derivatives(y, F, M, mass, I, I_inv, g):
 
 
 @njit(cache=True)
+def _rk4_step_into(y, h, k1, k2, k3, k4, y_new):
+    """y_new = y + h/6 (k1 + 2 k2 + 2 k3 + k4), the quaternion y_new[6:10] renormalised; True if all finite."""
+    finite = True
+    for i in range(y.size):
+        y_new[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        finite = finite and math.isfinite(y_new[i])
+    qn = math.sqrt(y_new[6] ** 2 + y_new[7] ** 2 + y_new[8] ** 2 + y_new[9] ** 2)
+    for i in range(6, 10):
+        y_new[i] /= qn
+    return finite
+
+
+@njit(cache=True)
 def _stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, kernel, work,
            mass, I, I_inv, g, loads, dy, m_w, MB, Minv):
     """dy = ẏ(y) at tabulated stage k; loads[0:6] = (F_B, M_B). No allocation.
@@ -202,14 +215,8 @@ def rk4_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, side, k
             yt[i] = y[i] + h * k3[i]
         _stage(yt, j + 2, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, kernel,
                work, mass, I, I_inv, g, tmp, k4, m_w, MB, Minv)
+        finite = _rk4_step_into(y, h, k1, k2, k3, k4, Y[n + 1])
         y_new = Y[n + 1]
-        finite = True
-        for i in range(N_BODY):
-            y_new[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            finite = finite and math.isfinite(y_new[i])
-        qn = math.sqrt(y_new[6] ** 2 + y_new[7] ** 2 + y_new[8] ** 2 + y_new[9] ** 2)
-        for i in range(6, 10):
-            y_new[i] /= qn
         done = n + 1
         if not finite or y_new[2] >= z_stop:
             break
@@ -326,11 +333,14 @@ def rk4_python(eom: EquationsOfMotion, y0, h, n_steps, frames, z_stop, frozen: b
 
 
 def integrate(vehicle, geometry, right, left, aero, y0, t_end, steps_per_beat, method, min_altitude,
-              rtol=1e-9, atol=1e-12, initial_memory=None):
+              rtol=1e-9, atol=1e-12, initial_memory=None, mirror_reuse=True):
     """(t, Y_body, loads, memory, reason) on the grid t_n = n T / steps_per_beat up to t_end.
 
     ``initial_memory`` (n_memory × 2N values, layout of the module docstring) starts a memory model's wake
     from a given state, e.g. the periodic memory of a trimmed hover; default the model's ``initial_memory``.
+    ``mirror_reuse=False`` makes the compiled memory path evaluate the kernel on every strip instead of
+    reusing the right strip's result for a bitwise identical left one (:func:`_memory_stage`): the same
+    numbers, slower; for checking the reuse.
 
     A run ends early at the ground (``min_altitude``) or, if the state becomes non-finite
     (a diverging aero model, too large a step), at its last finite state: ``reason`` is
@@ -369,7 +379,7 @@ def integrate(vehicle, geometry, right, left, aero, y0, t_end, steps_per_beat, m
             Y, L, done = rk4_memory_compiled(y0, h, n_steps, *frames, geometry.roots, s.r, s.chord, s.dr,
                                              geometry.side, geometry.kappa, geometry.pivot, geometry.rho, geometry.nu,
                                              aero.memory_kernel, eom.n_mem, eom.mass, eom.I, eom.I_inv, eom.g, z_stop,
-                                             eom.m_w, *eom.inertia_tables(*frames))
+                                             eom.m_w, *eom.inertia_tables(*frames), False, bool(mirror_reuse))
         else:
             Y, L, done = rk4_python(eom, y0, h, n_steps, frames, z_stop)
         t = h * np.arange(done + 1)
@@ -415,26 +425,44 @@ def _solve_ivp(eom, y0, h, n_steps, z_stop, rtol, atol):
     return sol.t, Y, L, sol.status < 0
 
 
+@njit(inline="always")
+def _same_bits(a, b):
+    """a and b are the same float64, sign of zero included (NaN never: it is recomputed)."""
+    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
+
+
 @njit
 def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel, n_mem,
-                  work, s, m, out, mass, I, I_inv, g, loads, dy, m_w, MB, Minv, frozen):
+                  work, s, m, out, mass, I, I_inv, g, loads, dy, m_w, MB, Minv, frozen, reuse):
     """ẏ (body + memory) at tabulated stage k with a model's compiled ``memory_kernel`` (no allocation).
 
     Memory layout as on the Python path: y[13 + i·2N + strip], strip = wing·N + j. With ``frozen`` the
     body rates are zero (the body held at its state: the frozen-body wake memory of the averaged model).
+    With ``reuse``, a left strip whose section state and memory are bitwise those of its mirror strip
+    on the right takes the right's loads and memory rates: the kernel is a pure function of
+    (s, m), so this is exact. Symmetric flapping keeps them so: the mirror wings see identical states
+    (:mod:`flightsim.blade_element`), the initial memory is a function of the state, and RK4 applies
+    the same operations to identical values, so the memories stay identical step after step.
     """
     N = r.size
     strip_states(y[3:6], y[10:13], TWB[k], omr[k], omr_dot[k], roots, r, side, kappa, work)
     s[7], s[8], s[9] = pivot, rho, nu
-    for i in range(2):
-        for j in range(N):
-            for c in range(6):
-                s[c] = work[c, i, j]
-            s[6] = chord[j]
+    for j in range(N):
+        s[6] = chord[j]
+        for i in range(2):
             base = N_BODY + i * N + j
-            for a in range(n_mem):
-                m[a] = y[base + a * 2 * N]
-            mem_kernel(s, m, out)
+            same = reuse and i == 1
+            if same:
+                for c in range(6):
+                    same = same and _same_bits(work[c, 1, j], s[c])
+                for a in range(n_mem):
+                    same = same and _same_bits(y[base + a * 2 * N], m[a])
+            if not same:  # s, m, out still hold the right strip j's input and output when same
+                for c in range(6):
+                    s[c] = work[c, i, j]
+                for a in range(n_mem):
+                    m[a] = y[base + a * 2 * N]
+                mem_kernel(s, m, out)
             work[6, i, j], work[7, i, j], work[8, i, j] = out[0], out[1], out[2]
             for a in range(n_mem):
                 dy[base + a * 2 * N] = out[3 + a]
@@ -450,10 +478,12 @@ def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, piv
 
 @njit
 def rk4_memory_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu,
-                        mem_kernel, n_mem, mass, I, I_inv, g, z_stop, m_w, MB, Minv, frozen=False):
+                        mem_kernel, n_mem, mass, I, I_inv, g, z_stop, m_w, MB, Minv, frozen=False, reuse=True):
     """:func:`rk4_compiled` for models with wake memory: the state carries n_mem memory values per strip.
 
     ``frozen``: only the memory evolves, the body stays at y0[:13] (:func:`_memory_stage`).
+    ``reuse``: mirror strips with bitwise identical state and memory share one kernel call (exact; False
+    evaluates every strip, the check of the reuse).
     Not cached on disk (the kernel is a per-model jitted function): compiled once per model and process.
     """
     n_tab = TWB.shape[0] - 1
@@ -470,30 +500,24 @@ def rk4_memory_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, 
         y = Y[n]
         j = (2 * n) % n_tab
         _memory_stage(y, j, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel, n_mem,
-                      work, s, m, out, mass, I, I_inv, g, L[n], k1, m_w, MB, Minv, frozen)
+                      work, s, m, out, mass, I, I_inv, g, L[n], k1, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + 0.5 * h * k1[i]
         _memory_stage(yt, j + 1, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k2, m_w, MB, Minv, frozen)
+                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k2, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + 0.5 * h * k2[i]
         _memory_stage(yt, j + 1, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k3, m_w, MB, Minv, frozen)
+                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k3, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + h * k3[i]
         _memory_stage(yt, j + 2, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k4, m_w, MB, Minv, frozen)
+                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k4, m_w, MB, Minv, frozen, reuse)
+        finite = _rk4_step_into(y, h, k1, k2, k3, k4, Y[n + 1])
         y_new = Y[n + 1]
-        finite = True
-        for i in range(n_y):
-            y_new[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            finite = finite and math.isfinite(y_new[i])
-        qn = math.sqrt(y_new[6] ** 2 + y_new[7] ** 2 + y_new[8] ** 2 + y_new[9] ** 2)
-        for i in range(6, 10):
-            y_new[i] /= qn
         done = n + 1
         if not finite or y_new[2] >= z_stop:
             break
     _memory_stage(Y[done], (2 * done) % n_tab, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu,
-                  mem_kernel, n_mem, work, s, m, out, mass, I, I_inv, g, L[done], k1, m_w, MB, Minv, frozen)
+                  mem_kernel, n_mem, work, s, m, out, mass, I, I_inv, g, L[done], k1, m_w, MB, Minv, frozen, reuse)
     return Y[: done + 1], L[: done + 1], done

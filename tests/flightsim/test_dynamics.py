@@ -240,3 +240,73 @@ def test_fast_cycle_means_follow_the_cfd2d_rule():
         assert len(new) == len(ref) == 4 and list(new["cycle"]) == list(ref["cycle"])
         scale = np.abs(ref[list(MEAN_COLUMNS)].to_numpy()).max(axis=0) + 1e-300
         assert np.max(np.abs(new[list(MEAN_COLUMNS)].to_numpy() - ref[list(MEAN_COLUMNS)].to_numpy()) / scale) < 1e-13
+
+
+def _fly_memory(aero, overrides=None, mirror_reuse=True, n_strips=8, steps=40, beats=3):
+    from flightsim.blade_element import WingGeometry
+    from flightsim.dynamics import integrate
+
+    fc = flightsim.apply_overrides(flightsim.case(6), overrides or {})
+    geo = WingGeometry.build(fc.vehicle, n_strips)
+    return integrate(fc.vehicle, geo, fc.right, fc.left, aero, fc.initial.vector(), beats * fc.right.period, steps,
+                     "rk4", fc.min_altitude, mirror_reuse=mirror_reuse)
+
+
+def _bits(a):
+    return np.ascontiguousarray(a, dtype=float).view(np.int64)
+
+
+def test_mirror_reuse_of_the_memory_kernel_is_bit_for_bit_exact_with_the_default_model():
+    # symmetric flapping: each left strip takes its right mirror's loads and memory rates (one kernel
+    # call per pair); the same flight evaluating every strip gives the same bits, memory included
+    from surrogate.registry import get_model
+
+    model = get_model("default")
+    assert model.n_memory > 0 and model.memory_kernel is not None
+    (t1, Y1, L1, M1, _), (t2, Y2, L2, M2, _) = (_fly_memory(model, mirror_reuse=r) for r in (True, False))
+    for a, b in ((Y1, Y2), (L1, L2), (M1, M2)):
+        np.testing.assert_array_equal(_bits(a), _bits(b))
+    n = M1.shape[1] // (2 * model.n_memory)
+    mem = M1.reshape(len(t1), model.n_memory, 2, n)
+    np.testing.assert_array_equal(_bits(mem[:, :, 0]), _bits(mem[:, :, 1]))  # the mirror memories stay identical
+    assert np.abs(mem).max() > 0 and np.all(Y1[:, [1, 4, 10, 12]] == 0.0)  # the wake builds; no lateral motion
+
+
+def test_an_asymmetric_memory_flight_with_reuse_matches_the_python_path():
+    # the reuse must not trigger when the wings differ: compiled (reuse on) against model.forces/memory_rate
+    # per stage (the generic path, the same numbers to round-off); and the stroke asymmetry rolls the body
+    from surrogate.registry import get_model
+
+    model = get_model("default")
+
+    class PythonOnly:  # the same model without its compiled kernel
+        name, n_memory = model.name, model.n_memory
+        forces, memory_rate, initial_memory = model.forces, model.memory_rate, model.initial_memory
+
+    over = {"R.phi1": math.degrees(flightsim.case(6).right.phi.amplitude) + 3.0}
+    (_, Y1, L1, M1, _), (_, Y2, L2, M2, _) = (_fly_memory(a, over) for a in (model, PythonOnly()))
+    for a, b in ((Y1, Y2), (L1, L2), (M1, M2)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * np.abs(b).max())
+    assert np.abs(Y1[:, 10]).max() > 1e-3 * np.abs(Y1[:, 11]).max()  # roll rate p: the flight is asymmetric
+
+
+def test_the_mirror_reuse_applies_to_every_strip_pair_of_a_symmetric_memory_flight():
+    # a deliberately impure kernel (a random term per call): only if the left strip never calls it does
+    # the flight stay exactly symmetric; evaluating every strip breaks the symmetry at once
+    from numba import njit
+
+    @njit
+    def noisy(s, m, out):
+        kick = 1e-6 * (np.random.random() - 0.5)
+        out[0], out[1], out[2] = 0.0, 1e-3 * m[0] + kick, 0.0
+        out[3] = 1e3 * (s[1] - m[0])
+
+    class Noisy(WagnerLag):
+        pass
+
+    aero = Noisy()
+    aero.memory_kernel = noisy
+    with_reuse = _fly_memory(aero, beats=1)[1]
+    without = _fly_memory(aero, mirror_reuse=False, beats=1)[1]
+    assert np.all(with_reuse[:, [1, 4, 10, 12]] == 0.0)
+    assert np.abs(without[:, [4, 10, 12]]).max() > 0.0
