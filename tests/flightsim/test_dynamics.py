@@ -310,3 +310,33 @@ def test_the_mirror_reuse_applies_to_every_strip_pair_of_a_symmetric_memory_flig
     without = _fly_memory(aero, mirror_reuse=False, beats=1)[1]
     assert np.all(with_reuse[:, [1, 4, 10, 12]] == 0.0)
     assert np.abs(without[:, [4, 10, 12]]).max() > 0.0
+
+
+def test_the_generated_memory_kernel_is_the_generic_readout_inside_and_far_outside_the_box():
+    # the straight-line kernel flightsim calls (selects for the saturation) against the model's generic
+    # path (_eval_one via forces/memory_rate) on states inside the box and far outside it, and on a NaN
+    from surrogate.registry import get_model
+    from surrogate.section import STATE_FIELDS, SectionState
+
+    model = get_model("default")
+    rng = np.random.default_rng(5)
+    n = 300
+    scale = np.where(np.arange(n) < n // 2, 1.0, 1e3)  # the second half saturates every atom
+    st = SectionState(u_t=rng.uniform(-3, 3, n), u_n=rng.uniform(-3, 3, n), a_t=scale * rng.normal(0, 1e4, n),
+                      a_n=scale * rng.normal(0, 1e4, n), Omega=scale * rng.normal(0, 1e3, n),
+                      Omega_dot=scale * rng.normal(0, 1e6, n), chord=rng.uniform(5e-5, 1e-3, n),
+                      pivot=rng.uniform(0, 1, n), rho=1.225, nu=1.5e-5)
+    mem = rng.uniform(-3, 3, (model.n_memory, n)) * scale
+    st.u_n[7] = np.nan
+    S = np.stack([np.broadcast_to(getattr(st, k), (n,)) for k in STATE_FIELDS], axis=1)
+    F, R = model.forces(st, mem), model.memory_rate(st, mem)
+    ref = np.column_stack([F.F_t, F.F_n, F.M, R.T])
+    got = np.empty_like(ref)
+    for i in range(n):
+        model.memory_kernel(np.ascontiguousarray(S[i]), np.ascontiguousarray(mem[:, i]), got[i])
+    # a NaN state gives NaN loads and rates (flightsim then reports the flight diverged); every other row
+    # is finite (the generic path returns zero loads for the NaN row: its atoms stay 0 unless V > 0)
+    assert np.isnan(got[7]).all() and np.isfinite(np.delete(got, 7, axis=0)).all()
+    ok = np.arange(n) != 7
+    col = np.abs(ref[ok]).max(axis=0)  # per output: F_t, F_n, M, then the memory rates
+    assert np.all(np.abs(got[ok] - ref[ok]) <= 1e-12 * col)
