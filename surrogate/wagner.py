@@ -56,25 +56,34 @@ from cfd2d.errors import ParameterError
 from surrogate.section import STATE_FIELDS, SectionForces, SectionModelBase, SectionState
 
 TARGETS = ("C_t", "C_n", "C_m")
-#: memory inputs, in order (module docstring)
+#: memory inputs of the default model, in order (module docstring)
 MEMORY_INPUTS = ("un", "s2", "w")
+#: every input a memory may lag, in the order the states are stored: u_n, |w| sin 2α, Ωc (the
+#: rotational circulation's velocity scale), |w| cos 2α, u_t (the stroke's direction), |w|. |w| is
+#: always last: the Reynolds factor reads its longest lag, the last memory state.
+MEMORY_SOURCES = ("un", "s2", "oc", "c2", "ut", "w")
 #: parity (mirror M, fore-aft R) of each target
 TARGET_PARITY = {"C_t": (1, -1), "C_n": (-1, 1), "C_m": (-1, -1)}
 #: degree-1 atoms before the memories: name, parity (M, R)
 BASE_ATOMS = (("ut", (1, -1)), ("un", (-1, 1)), ("w", (1, 1)), ("oc", (-1, -1)), ("c2", (1, 1)),
               ("s2", (-1, -1)), ("aut", (1, 1)), ("aun", (1, 1)))
-MEMORY_PARITY = {"un": (-1, 1), "s2": (-1, -1), "w": (1, 1)}
+MEMORY_PARITY = {"un": (-1, 1), "s2": (-1, -1), "oc": (-1, -1), "c2": (1, 1), "ut": (1, -1), "w": (1, 1)}
 #: degree-2 atoms: name, parity
 ACCEL_ATOMS = (("atc", (1, -1)), ("anc", (-1, 1)), ("odc2", (-1, -1)))
 RIDGE_GRID = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
 
-def atom_names(taus) -> list[str]:
-    return [n for n, _ in BASE_ATOMS] + [f"m_{g}_{t:g}" for g in MEMORY_INPUTS for t in taus]
+def atom_names(taus, memory=MEMORY_INPUTS) -> list[str]:
+    return [n for n, _ in BASE_ATOMS] + [f"m_{g}_{t:g}" for g in memory for t in taus]
 
 
-def atom_parities(taus) -> list[tuple]:
-    return [p for _, p in BASE_ATOMS] + [MEMORY_PARITY[g] for g in MEMORY_INPUTS for _ in taus]
+def atom_parities(taus, memory=MEMORY_INPUTS) -> list[tuple]:
+    return [p for _, p in BASE_ATOMS] + [MEMORY_PARITY[g] for g in memory for _ in taus]
+
+
+def memory_sources(memory) -> np.ndarray:
+    """Indices into :data:`MEMORY_SOURCES` of a model's memory inputs (the compiled paths' form)."""
+    return np.array([MEMORY_SOURCES.index(g) for g in memory], dtype=np.int64)
 
 
 #: FEATURE_SETS["physics"]: the products of quasi-steady theory — translation (|w|² harmonics of α
@@ -97,10 +106,11 @@ def _pairs(names: list[str], features: str) -> list[tuple[int, int, bool]]:
     return [(min(i, j), max(i, j), re) for i, j, re in out]
 
 
-def feature_table(taus, reynolds: bool, features: str = "physics") -> dict[str, tuple[list[str], np.ndarray]]:
+def feature_table(taus, reynolds: bool, features: str = "physics",
+                  memory=MEMORY_INPUTS) -> dict[str, tuple[list[str], np.ndarray]]:
     """Per target: (names, int array (n, 3) of [i, j, re]) where the feature is atom_i · atom_j
     (i = j = −1−k: the degree-2 atom k alone) times r if re; only the target's parity."""
-    names, par = atom_names(taus), atom_parities(taus)
+    names, par = atom_names(taus, memory), atom_parities(taus, memory)
     cands = []
     for i, j, re_ok in _pairs(names, features):
         cands.append((f"{names[i]}*{names[j]}", i, j, (par[i][0] * par[j][0], par[i][1] * par[j][1]), re_ok))
@@ -127,9 +137,14 @@ def _mid(s):
 
 
 @njit(cache=True, error_model="numpy")
-def _memory_inputs(ut, un, w):
-    s2 = -2.0 * un * ut / w if w > 0.0 else 0.0
-    return un, s2, w
+def _memory_inputs(ut, un, w, oc, g):
+    """g[:] = the inputs of :data:`MEMORY_SOURCES` (m/s) at a mid-chord state."""
+    g[0] = un
+    g[1] = -2.0 * un * ut / w if w > 0.0 else 0.0
+    g[2] = oc
+    g[3] = (ut * ut - un * un) / w if w > 0.0 else 0.0
+    g[4] = ut
+    g[5] = w
 
 
 @njit(cache=True, error_model="numpy")
@@ -230,16 +245,16 @@ def _rate_range(S):
     return lo, hi
 
 
-def shape_names(taus) -> list[str]:
+def shape_names(taus, memory=MEMORY_INPUTS) -> list[str]:
     """Names of the saturated shapes, in the order of the bounds arrays."""
-    return [f"{n}/V" for n in atom_names(taus)] + [f"{n}/V2" for n, _ in ACCEL_ATOMS] + ["r", "lag_rate"]
+    return [f"{n}/V" for n in atom_names(taus, memory)] + [f"{n}/V2" for n, _ in ACCEL_ATOMS] + ["r", "lag_rate"]
 
 
-def symmetric_bounds(lo, hi, taus):
+def symmetric_bounds(lo, hi, taus, memory=MEMORY_INPUTS):
     """The box made symmetric (±max|bound|) for every shape that is odd under either plate
     symmetry, so saturation keeps both symmetries exact; even shapes keep their [lo, hi]."""
     lo, hi = np.array(lo, float), np.array(hi, float)
-    par = atom_parities(taus) + [p for _, p in ACCEL_ATOMS] + [(1, 1), (1, 1)]
+    par = atom_parities(taus, memory) + [p for _, p in ACCEL_ATOMS] + [(1, 1), (1, 1)]
     for i, p in enumerate(par):
         if p != (1, 1):
             b = max(abs(lo[i]), abs(hi[i]))
@@ -278,11 +293,12 @@ def _quadratic(a, acc, P, W, C, r):
 
 
 @njit(cache=True, error_model="numpy")
-def _eval_one(s, m, out, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m):
+def _eval_one(s, m, out, gsel, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m):
     """out = (F_t, F_n, M about the pivot, dm/dt...) for one state s (STATE_FIELDS order), no allocation.
 
     The readout sees the atoms saturated to the training box [lo, hi] of their shapes (atom/V,
-    acc/V², r); the memory rates see the raw state (the lags are contractive by themselves)."""
+    acc/V², r); the memory rates see the raw state (the lags are contractive by themselves).
+    gsel: the memory inputs as indices into :data:`MEMORY_SOURCES`."""
     ut, un, at, an, om, omd, c, d, rho, nu = _mid(s)
     w = math.sqrt(ut * ut + un * un)
     c2 = (ut * ut - un * un) / w if w > 0.0 else 0.0
@@ -323,41 +339,44 @@ def _eval_one(s, m, out, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C
     out[2] = Mh - d * Fn
     nt = taus.size
     rate = _lag_rate(w, c, nu, lo[12 + k], hi[12 + k])
-    for ti in range(nt):
-        lam = rate * (1.0 / taus[ti])
-        out[3 + ti] = lam * (un - m[ti])
-        out[3 + nt + ti] = lam * (s2 - m[nt + ti])
-        out[3 + 2 * nt + ti] = lam * (w - m[2 * nt + ti])
+    g = np.empty(6)
+    _memory_inputs(ut, un, w, oc, g)
+    for gi in range(gsel.size):
+        x = g[gsel[gi]]
+        for ti in range(nt):
+            out[3 + gi * nt + ti] = rate * (1.0 / taus[ti]) * (x - m[gi * nt + ti])
 
 
 @njit(cache=True, error_model="numpy")
-def _eval_batch(S, Mem, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m):
+def _eval_batch(S, Mem, gsel, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m):
     n = S.shape[0]
     k = Mem.shape[1]
     out = np.empty((n, 3 + k))
     for i in range(n):
-        _eval_one(S[i], Mem[i], out[i], taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m)
+        _eval_one(S[i], Mem[i], out[i], gsel, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m)
     return out
 
 
 @njit(cache=True, error_model="numpy")
-def _memory_series(S, dt, taus, rate_lo=-np.inf, rate_hi=np.inf):
+def _memory_series(S, dt, taus, gsel, rate_lo=-np.inf, rate_hi=np.inf):
     """Memory along a time series, causally, from zero: m_{n+1} = g_n + (m_n − g_n) e^{−λ_n dt}
     with the inputs and rates of step n (exact for the ODE with the state held over the step);
     the rate (|w| + ν/c)/c saturated at [rate_lo, rate_hi]."""
     n = S.shape[0]
     nt = taus.size
-    M = np.zeros((n, 3 * nt))
+    M = np.zeros((n, gsel.size * nt))
+    g = np.empty(6)
     for i in range(n - 1):
         ut, un, at, an, om, omd, c, d, rho, nu = _mid(S[i])
         w = math.sqrt(ut * ut + un * un)
-        g = _memory_inputs(ut, un, w)
+        _memory_inputs(ut, un, w, om * c, g)
         rate = _lag_rate(w, c, nu, rate_lo, rate_hi)
-        for gi in range(3):
+        for gi in range(gsel.size):
+            x = g[gsel[gi]]
             for ti in range(nt):
                 k = gi * nt + ti
                 e = math.exp(-rate / taus[ti] * dt)
-                M[i + 1, k] = g[gi] + (M[i, k] - g[gi]) * e
+                M[i + 1, k] = x + (M[i, k] - x) * e
     return M
 
 
@@ -378,17 +397,18 @@ def _feature_matrix(S, Mem, idx, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def _equilibrium(S, taus):
+def _equilibrium(S, taus, gsel):
     n = S.shape[0]
     nt = taus.size
-    M = np.empty((n, 3 * nt))
+    M = np.empty((n, gsel.size * nt))
+    g = np.empty(6)
     for i in range(n):
         ut, un, at, an, om, omd, c, d, rho, nu = _mid(S[i])
         w = math.sqrt(ut * ut + un * un)
-        g = _memory_inputs(ut, un, w)
-        for gi in range(3):
+        _memory_inputs(ut, un, w, om * c, g)
+        for gi in range(gsel.size):
             for ti in range(nt):
-                M[i, gi * nt + ti] = g[gi]
+                M[i, gi * nt + ti] = g[gsel[gi]]
     return M
 
 
@@ -414,6 +434,10 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     features : "physics" or "products"
         "products": every product of two degree-1 atoms; "physics": the quasi-steady
         subset :data:`TRANSLATION`, :data:`ROTATION` and a velocity times each memory.
+    memory : tuple of str
+        The inputs each lagged at every τ, in the order of :data:`MEMORY_SOURCES` and ending
+        with "w" (|w|: the Reynolds factor reads its longest lag): "un", "s2" (|w| sin 2α),
+        "oc" (Ωc), "c2" (|w| cos 2α), "ut", "w". Default: u_n, |w| sin 2α, |w|.
     saturate : bool
         Saturate the readout's inputs at the training range: each degree-1 atom a is
         replaced by V·clip(a/V, lo, hi), each degree-2 atom b by V²·clip(b/V², lo, hi), and r
@@ -430,11 +454,13 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     kind = "wagner-ridge"
     name = "wagner-ridge"
 
-    def __init__(self, taus=(0.5, 2.0, 8.0), ridge="auto", reynolds=True, features="physics", saturate=True):
+    def __init__(self, taus=(0.5, 2.0, 8.0), ridge="auto", reynolds=True, features="physics",
+                 memory=MEMORY_INPUTS, saturate=True):
         self.taus = taus
         self.ridge = ridge
         self.reynolds = reynolds
         self.features = features
+        self.memory = memory
         self.saturate = saturate
 
     # -- configuration -------------------------------------------------------------
@@ -442,6 +468,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         taus = tuple(float(t) for t in self.taus)
         if not taus or any(not (math.isfinite(t) and t > 0) for t in taus) or list(taus) != sorted(set(taus)):
             raise ParameterError(f"taus must be increasing lag lengths > 0 (chords), got {self.taus!r}")
+        self._memory()
         if self.features not in FEATURE_SETS:
             raise ParameterError(f"features must be one of {', '.join(FEATURE_SETS)}, got {self.features!r}")
         if self.ridge != "auto":
@@ -453,16 +480,28 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
                 raise ParameterError(f"ridge must be 'auto' or a number >= 0, got {self.ridge!r}")
         return taus
 
+    def _memory(self) -> tuple:
+        """The memory inputs, checked: a subsequence of MEMORY_SOURCES ending with "w"."""
+        try:
+            mem = tuple(str(g) for g in self.memory)
+        except TypeError:
+            mem = ()
+        order = [MEMORY_SOURCES.index(g) if g in MEMORY_SOURCES else -1 for g in mem]
+        if not mem or mem[-1] != "w" or min(order) < 0 or order != sorted(set(order)):
+            raise ParameterError(f"memory must be distinct inputs among {', '.join(MEMORY_SOURCES)} in that "
+                                 f"order, ending with 'w', got {self.memory!r}")
+        return mem
+
     @property
     def n_memory(self) -> int:
-        return 3 * len(tuple(self.taus))
+        return len(tuple(self.memory)) * len(tuple(self.taus))
 
     @property
     def is_fitted(self) -> bool:
         return getattr(self, "coef_", None) is not None
 
     def _tables(self):
-        return feature_table(self._validated(), bool(self.reynolds), self.features)
+        return feature_table(self._validated(), bool(self.reynolds), self.features, self._memory())
 
     # -- fitting ---------------------------------------------------------------------
     def design_rows(self, series) -> dict:
@@ -470,11 +509,12 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         and under "bounds" the (lo, hi) range of the shapes over the fitted rows."""
         taus = np.array(self._validated())
         tables = self._tables()
-        inf = np.full(13 + 3 * taus.size, np.inf)
+        gsel = memory_sources(self._memory())
+        inf = np.full(13 + self.n_memory, np.inf)
         out = []
         for s in series:
             S = state_matrix(s.states)
-            Mem = _memory_series(S, float(s.dt), taus)
+            Mem = _memory_series(S, float(s.dt), taus, gsel)
             rates = _rate_range(S)
             keep = np.asarray(s.keep, dtype=bool)
             S, Mem = S[keep], np.ascontiguousarray(Mem[keep])
@@ -521,7 +561,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         self.ridge_ = lams
         tables = self._tables()
         self.feature_names_ = {t: tables[t][0] for t in TARGETS}
-        self.bounds_ = training_bounds(Gs, use, self._validated())
+        self.bounds_ = training_bounds(Gs, use, self._validated(), self._memory())
         self._kernel = self._args_cache = None
         return self
 
@@ -539,7 +579,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         parameters, so set_params or a refit rebuilds them)."""
         self._check_fitted()
         key = (id(self.coef_), id(getattr(self, "bounds_", None)), tuple(self.taus), bool(self.reynolds),
-               self.features, bool(self.saturate))
+               self.features, tuple(self.memory), bool(self.saturate))
         cached = getattr(self, "_args_cache", None)
         if cached is None or cached[0] != key:
             tables = self._tables()
@@ -560,12 +600,12 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     def _evaluate(self, state: SectionState, memory):
         S = state_matrix(state)
         if memory is None:
-            Mem = _equilibrium(S, np.array(self._validated()))
+            Mem = _equilibrium(S, np.array(self._validated()), memory_sources(self._memory()))
         else:
             Mem = np.ascontiguousarray(np.asarray(memory, float).reshape(self.n_memory, -1).T)
             if Mem.shape[0] != S.shape[0]:
                 Mem = np.ascontiguousarray(np.broadcast_to(Mem, (S.shape[0], self.n_memory)))
-        return _eval_batch(S, Mem, *self._args())
+        return _eval_batch(S, Mem, memory_sources(self._memory()), *self._args())
 
     def initial_memory(self, state: SectionState) -> np.ndarray:
         """No wake at the start (a start from rest)."""
@@ -584,8 +624,9 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     def _history(self, states: SectionState, dt: float):
         S = state_matrix(states)
         lo, hi = self.saturation_box()
-        Mem = _memory_series(S, float(dt), np.array(self._validated()), lo[-1], hi[-1])
-        out = _eval_batch(S, Mem, *self._args())
+        gsel = memory_sources(self._memory())
+        Mem = _memory_series(S, float(dt), np.array(self._validated()), gsel, lo[-1], hi[-1])
+        out = _eval_batch(S, Mem, gsel, *self._args())
         return out[:, 0], out[:, 1], out[:, 2]
 
     def evaluate_history(self, states: SectionState, dt: float) -> SectionForces:
@@ -599,20 +640,23 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         if not self.is_fitted:
             return None
         if getattr(self, "_kernel", None) is None:
-            self._kernel = build_memory_kernel(*self._args())
+            self._kernel = build_memory_kernel(*self._args(), memory=self._memory())
         return self._kernel
 
     # -- storage (plain JSON) ------------------------------------------------------------------
     def hyperparameters(self) -> dict:
-        return {"taus": [float(t) for t in self.taus], "ridge": self.ridge, "reynolds": bool(self.reynolds),
-                "features": self.features, "saturate": bool(self.saturate)}
+        out = {"taus": [float(t) for t in self.taus], "ridge": self.ridge, "reynolds": bool(self.reynolds),
+               "features": self.features, "saturate": bool(self.saturate)}
+        if tuple(self.memory) != MEMORY_INPUTS:  # files of the default memory read as before
+            out["memory"] = list(self.memory)
+        return out
 
     def to_dict(self) -> dict:
         self._check_fitted()
         out = {"coefficients": {t: dict(zip(self.feature_names_[t], map(float, self.coef_[t]))) for t in TARGETS},
                "ridge_used": {k: float(v) for k, v in (self.ridge_ or {}).items()}}
         if getattr(self, "bounds_", None) is not None:
-            names = shape_names(self._validated())
+            names = shape_names(self._validated(), self._memory())
             out["saturation"] = {n: [float(a), float(b)] for n, a, b in zip(names, *self.bounds_)}
         return out
 
@@ -631,7 +675,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         self.feature_names_ = {t: tables[t][0] for t in TARGETS}
         self.bounds_ = None
         if "saturation" in d:
-            names = shape_names(self._validated())
+            names = shape_names(self._validated(), self._memory())
             box = d["saturation"]
             if sorted(box) != sorted(names):
                 raise ValueError(f"saturation box does not match the shapes of taus={list(self.taus)}")
@@ -644,14 +688,14 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         self._kernel = self._args_cache = None
 
 
-def training_bounds(Gs, use, taus) -> tuple[np.ndarray, np.ndarray]:
+def training_bounds(Gs, use, taus, memory=MEMORY_INPUTS) -> tuple[np.ndarray, np.ndarray]:
     """The saturation box of a fit on runs ``use``: the union of their shape ranges, symmetrised."""
     lo = np.min([Gs[i].bounds[0] for i in use], axis=0)
     hi = np.max([Gs[i].bounds[1] for i in use], axis=0)
-    return symmetric_bounds(lo, hi, taus)
+    return symmetric_bounds(lo, hi, taus, memory)
 
 
-def build_memory_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m):
+def build_memory_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m, memory=MEMORY_INPUTS):
     """A jitted ``f(s, m, out)`` of the flightsim contract for one fitted model.
 
     The readout is written out as straight-line code — every product a_i a_j with its fitted weight
@@ -663,7 +707,7 @@ def build_memory_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_
     taus = [float(t) for t in taus]
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     nt = len(taus)
-    k = 3 * nt
+    k = len(memory) * nt
 
     def f(x: float) -> str:
         return repr(float(x))  # round-trips exactly; inf (no box) is bound in the scope below
@@ -706,10 +750,9 @@ def build_memory_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_
            "    out[2] = Mh - d * Fn",
            f"    rate = _lag_rate(w, c, nu, {f(lo[12 + k])}, {f(hi[12 + k])})"]
     for ti, tau in enumerate(taus):
-        src += [f"    lam = rate * {f(1.0 / tau)}",
-                f"    out[{3 + ti}] = lam * (un - m{ti})",
-                f"    out[{3 + nt + ti}] = lam * (s2 - m{nt + ti})",
-                f"    out[{3 + 2 * nt + ti}] = lam * (w - m{2 * nt + ti})"]
+        src += [f"    lam = rate * {f(1.0 / tau)}"]
+        # the memory inputs (MEMORY_SOURCES) are local variables of the same names above
+        src += [f"    out[{3 + gi * nt + ti}] = lam * ({g} - m{gi * nt + ti})" for gi, g in enumerate(memory)]
     scope = {"math": math, "inf": math.inf, "_mid": _mid, "_clip": _clip, "_lag_rate": _lag_rate}
     exec(compile("\n".join(src), "<wagner-ridge memory_kernel>", "exec"), scope)  # noqa: S102 - generated above
     # reassociation lets LLVM vectorise the long sums (round-off only; no nnan/ninf: the box may be ±inf)

@@ -17,7 +17,7 @@ from surrogate.fit import to_series
 from surrogate.io import read_training_runs
 from surrogate.section import STATE_FIELDS, SectionState
 from surrogate.selection import nested_loto
-from surrogate.wagner import WagnerRidge, _memory_series, state_matrix
+from surrogate.wagner import MEMORY_INPUTS, WagnerRidge, _memory_series, memory_sources, state_matrix
 
 from synthetic import known_model, write_study
 
@@ -44,7 +44,7 @@ def test_lag_is_wagner_exponential_in_chords_travelled():
                           chord=c, pivot=0.5, rho=1.2, nu=0.0)
         S = np.repeat(state_matrix(st), n, axis=0)
         taus = np.array([0.5, 2.0])
-        M = _memory_series(S, dt, taus)
+        M = _memory_series(S, dt, taus, memory_sources(MEMORY_INPUTS))
         s = U * dt * np.arange(n) / c
         for i, tau in enumerate(taus):
             np.testing.assert_allclose(M[:, i], U * math.sin(a) * (1 - np.exp(-s / tau)), rtol=1e-12, atol=1e-15)
@@ -83,6 +83,27 @@ def test_contract_checker_passes_and_catches_a_broken_kernel(fitted):
     b.coef_, b.ridge_, b.feature_names_, b.bounds_ = fitted.coef_, fitted.ridge_, fitted.feature_names_, fitted.bounds_
     with pytest.raises(ContractError, match="memory_kernel"):
         check_section_model(b)
+
+
+def test_extended_memory_inputs_keep_kernel_symmetry_storage_and_bounds(series, tmp_path):
+    """Lags of Ωc and u_t (``memory``): the generated kernel agrees with the generic path, both plate
+    symmetries and the storage round-trip hold (check_section_model), and each new memory follows
+    its closed form: at constant state, m = g (1 − e^{−s/τ}) over the chords travelled s."""
+    m = WagnerRidge(taus=(1.0, 4.0), features="products", memory=("un", "s2", "oc", "ut", "w")).fit(series)
+    assert m.n_memory == 10 and "m_oc_1*m_ut_4" in m.feature_names_["C_n"] + m.feature_names_["C_t"] \
+        + m.feature_names_["C_m"]
+    assert "check_kernels" in check_section_model(m)
+    U, c, om, n, dt = 2.0, 1e-3, 300.0, 300, 2e-5
+    st = SectionState(u_t=-U, u_n=0.0, a_t=0.0, a_n=0.0, Omega=om, Omega_dot=0.0, chord=c, pivot=0.5, rho=1.2, nu=0.0)
+    M = _memory_series(np.repeat(state_matrix(st), n, axis=0), dt, np.array([1.0, 4.0]),
+                       memory_sources(m.memory))
+    s = U * dt * np.arange(n) / c
+    np.testing.assert_allclose(M[:, 4], om * c * (1 - np.exp(-s)), rtol=1e-12)   # m_oc_1
+    np.testing.assert_allclose(M[:, 7], -U * (1 - np.exp(-s / 4)), rtol=1e-12)   # m_ut_4
+    loaded = storage.load_model(_saved(m, tmp_path / "m"))
+    assert tuple(loaded.memory) == m.memory and loaded.n_memory == 10
+    with pytest.raises(ParameterError, match="memory must be"):
+        WagnerRidge(memory=("w", "un")).fit(series)
 
 
 def test_sklearn_idiom(fitted):
@@ -133,7 +154,7 @@ def test_memory_stays_within_its_inputs_and_forces_are_bounded(fitted):
     st = SectionState(u_t=rng.uniform(-5, 5, n), u_n=rng.uniform(-5, 5, n), a_t=rng.normal(0, 1e4, n),
                       a_n=rng.normal(0, 1e4, n), Omega=rng.normal(0, 3e3, n), Omega_dot=rng.normal(0, 3e6, n),
                       chord=7e-4, pivot=0.25, rho=1.225, nu=1.46e-5)
-    M = _memory_series(state_matrix(st), 2e-5, np.array([1.0, 4.0]))
+    M = _memory_series(state_matrix(st), 2e-5, np.array([1.0, 4.0]), memory_sources(MEMORY_INPUTS))
     assert np.abs(M[:, :4]).max() <= 5 * math.sqrt(2) and M[:, 4:].min() >= 0 and M[:, 4:].max() <= 5 * math.sqrt(2)
     F = fitted.evaluate_history(st, 2e-5)
     assert np.all(np.isfinite(F.F_n)) and np.all(np.isfinite(F.M))
