@@ -35,6 +35,17 @@ CANDIDATES = (
     {"taus": (0.5, 2.0, 8.0), "reynolds": True, "features": "products"},
 )
 
+#: Lags of further inputs (Ωc, u_t; WagnerRidge.memory), searched with CANDIDATES on the 24 flight24
+#: runs (2026-12-18, docs/decisions.md "Surrogate (session 5)"): nested LOTO picked (u_n, |w| sin 2α,
+#: Ωc, |w|) but its held-out C_L R² was higher on 12 of 24 sweep runs and lower on all four study
+#: runs, so they are not in the default search. Kept to reproduce that comparison:
+#: ``fit_nested(runs, test, candidates=CANDIDATES + MEMORY_CANDIDATES)``.
+MEMORY_CANDIDATES = (
+    {"taus": (1.0, 4.0), "reynolds": True, "features": "products", "memory": ("un", "s2", "oc", "w")},
+    {"taus": (1.0, 4.0), "reynolds": True, "features": "products", "memory": ("un", "s2", "oc", "ut", "w")},
+    {"taus": (2.0,), "reynolds": True, "features": "products", "memory": ("un", "s2", "oc", "w")},
+)
+
 
 @dataclass
 class Grams:

@@ -20,6 +20,9 @@ state-space form):
 The ν/c floor keeps the lags decaying (viscously, over c²/ν) at stroke reversal
 where |w| = 0, so the memory ODE is contractive: bounded inputs give bounded
 memory, which stays inside the range of its inputs.
+The inputs are a parameter (``memory``): besides these three, Ωc (the velocity
+scale of rotational circulation), |w| cos 2α and u_t (the stroke's direction)
+may be lagged the same way (:data:`MEMORY_SOURCES`).
 
 Readout. Degree-1 atoms a (m/s): u_t, u_n, |w|, Ωc, |w| cos 2α = (u_t² − u_n²)/|w|,
 |w| sin 2α, |u_t|, |u_n| and the memories; degree-2 atoms: a_t c, a_n c, Ω̇ c².
