@@ -25,9 +25,10 @@ history up to the last finite state if the flight diverges.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
-from numba import njit
+from numba import carray, cfunc, njit, types
 
 from cfd2d.errors import ParameterError, SolverDivergence
 from flightsim.blade_element import (N_WORK, kernel_loads_into, no_aero_kernel, strip_loads_into, strip_states,
@@ -366,9 +367,10 @@ def integrate(vehicle, geometry, right, left, aero, y0, t_end, steps_per_beat, m
                                       *eom.inertia_tables(*frames))
         elif eom.n_mem and getattr(aero, "memory_kernel", None) is not None:
             s = geometry.strips
+            mk = memory_cfunc(aero.memory_kernel, eom.n_mem)
             Y, L, done = rk4_memory_compiled(y0, h, n_steps, *frames, geometry.roots, s.r, s.chord, s.dr,
                                              geometry.side, geometry.kappa, geometry.pivot, geometry.rho, geometry.nu,
-                                             aero.memory_kernel, eom.n_mem, eom.mass, eom.I, eom.I_inv, eom.g, z_stop,
+                                             mk, eom.n_mem, eom.mass, eom.I, eom.I_inv, eom.g, z_stop,
                                              eom.m_w, *eom.inertia_tables(*frames))
         else:
             Y, L, done = rk4_python(eom, y0, h, n_steps, frames, z_stop)
@@ -415,7 +417,28 @@ def _solve_ivp(eom, y0, h, n_steps, z_stop, rtol, atol):
     return sol.t, Y, L, sol.status < 0
 
 
-@njit
+#: A model's ``memory_kernel`` seen through C pointers: f(s*, m*, out*), float64 arrays.
+MEMORY_KERNEL_SIGNATURE = types.void(types.CPointer(types.float64), types.CPointer(types.float64),
+                                     types.CPointer(types.float64))
+
+
+@lru_cache(maxsize=64)
+def memory_cfunc(kernel, n_mem: int):
+    """``kernel`` (a jitted ``f(s[10], m[n_mem], out[3 + n_mem])``) behind a C function pointer.
+
+    Every model's pointer has one numba type, so :func:`rk4_memory_compiled` is compiled once and
+    cached on disk for all of them; given the jitted function itself, numba would compile a new loop
+    for every model (≈ 6 s each). The kernel is compiled into this wrapper, once per model.
+    """
+    n_m, n_out = max(int(n_mem), 1), 3 + int(n_mem)
+
+    def call(sp, mp, op):
+        kernel(carray(sp, (10,)), carray(mp, (n_m,)), carray(op, (n_out,)))
+
+    return cfunc(MEMORY_KERNEL_SIGNATURE)(call)
+
+
+@njit(cache=True)
 def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel, n_mem,
                   work, s, m, out, mass, I, I_inv, g, loads, dy, m_w, MB, Minv, frozen):
     """ẏ (body + memory) at tabulated stage k with a model's compiled ``memory_kernel`` (no allocation).
@@ -434,7 +457,7 @@ def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, piv
             base = N_BODY + i * N + j
             for a in range(n_mem):
                 m[a] = y[base + a * 2 * N]
-            mem_kernel(s, m, out)
+            mem_kernel(s.ctypes, m.ctypes, out.ctypes)
             work[6, i, j], work[7, i, j], work[8, i, j] = out[0], out[1], out[2]
             for a in range(n_mem):
                 dy[base + a * 2 * N] = out[3 + a]
@@ -448,13 +471,13 @@ def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, piv
         multibody_rates_into(y, loads[0:3], loads[3:6], mass, m_w, I, g, MB[k], Minv[k], dy)
 
 
-@njit
+@njit(cache=True)
 def rk4_memory_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu,
                         mem_kernel, n_mem, mass, I, I_inv, g, z_stop, m_w, MB, Minv, frozen=False):
     """:func:`rk4_compiled` for models with wake memory: the state carries n_mem memory values per strip.
 
     ``frozen``: only the memory evolves, the body stays at y0[:13] (:func:`_memory_stage`).
-    Not cached on disk (the kernel is a per-model jitted function): compiled once per model and process.
+    ``mem_kernel``: the model's kernel as a C function pointer (:func:`memory_cfunc`).
     """
     n_tab = TWB.shape[0] - 1
     n_y = y0.size
