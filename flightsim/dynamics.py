@@ -427,23 +427,28 @@ def _solve_ivp(eom, y0, h, n_steps, z_stop, rtol, atol):
     return sol.t, Y, L, sol.status < 0
 
 
-#: A model's ``memory_kernel`` seen through C pointers: f(s*, m*, out*), float64 arrays.
+#: A model's ``memory_kernel`` over a batch of n strips, through C pointers: f(s*, m*, out*, n), the
+#: float64 arrays s[n, 10], m[n, max(n_memory, 1)], out[n, 3 + n_memory] row by row.
 MEMORY_KERNEL_SIGNATURE = types.void(types.CPointer(types.float64), types.CPointer(types.float64),
-                                     types.CPointer(types.float64))
+                                     types.CPointer(types.float64), types.int64)
 
 
 @lru_cache(maxsize=64)
 def memory_cfunc(kernel, n_mem: int):
-    """``kernel`` (a jitted ``f(s[10], m[n_mem], out[3 + n_mem])``) behind a C function pointer.
+    """``kernel`` (a jitted ``f(s[10], m[n_mem], out[3 + n_mem])``) applied to a batch of strips, behind
+    a C function pointer.
 
     Every model's pointer has one numba type, so :func:`rk4_memory_compiled` is compiled once and
     cached on disk for all of them; given the jitted function itself, numba would compile a new loop
-    for every model (≈ 6 s each). The kernel is compiled into this wrapper, once per model.
+    for every model (≈ 6 s each). The kernel is compiled (and inlined) into this wrapper, once per
+    model; one call per stage for all strips keeps the pointer call's cost off the strip loop.
     """
     n_m, n_out = max(int(n_mem), 1), 3 + int(n_mem)
 
-    def call(sp, mp, op):
-        kernel(carray(sp, (10,)), carray(mp, (n_m,)), carray(op, (n_out,)))
+    def call(sp, mp, op, n):
+        S, M, O = carray(sp, (n, 10)), carray(mp, (n, n_m)), carray(op, (n, n_out))
+        for q in range(n):
+            kernel(S[q], M[q], O[q])
 
     return cfunc(MEMORY_KERNEL_SIGNATURE)(call)
 
@@ -456,7 +461,7 @@ def _same_bits(a, b):
 
 @njit(cache=True)
 def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel, n_mem,
-                  work, s, m, out, mass, I, I_inv, g, loads, dy, m_w, MB, Minv, frozen, reuse):
+                  work, s, m, out, idx, mass, I, I_inv, g, loads, dy, m_w, MB, Minv, frozen, reuse):
     """ẏ (body + memory) at tabulated stage k with a model's compiled ``memory_kernel`` (no allocation).
 
     Memory layout as on the Python path: y[13 + i·2N + strip], strip = wing·N + j. With ``frozen`` the
@@ -469,26 +474,37 @@ def _memory_stage(y, k, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, piv
     """
     N = r.size
     strip_states(y[3:6], y[10:13], TWB[k], omr[k], omr_dot[k], roots, r, side, kappa, work)
-    s[7], s[8], s[9] = pivot, rho, nu
-    for j in range(N):
-        s[6] = chord[j]
-        for i in range(2):
+    n = 0  # strips in this stage's batch: s[:n], m[:n] in, out[:n] back; idx[q] = strip of row q
+    for i in range(2):
+        for j in range(N):
             base = N_BODY + i * N + j
-            same = reuse and i == 1
-            if same:
+            if i == 1:
+                same = reuse
                 for c in range(6):
-                    same = same and _same_bits(work[c, 1, j], s[c])
+                    same = same and _same_bits(work[c, 1, j], work[c, 0, j])
                 for a in range(n_mem):
-                    same = same and _same_bits(y[base + a * 2 * N], m[a])
-            if not same:  # s, m, out still hold the right strip j's input and output when same
-                for c in range(6):
-                    s[c] = work[c, i, j]
-                for a in range(n_mem):
-                    m[a] = y[base + a * 2 * N]
-                mem_kernel(s.ctypes, m.ctypes, out.ctypes)
-            work[6, i, j], work[7, i, j], work[8, i, j] = out[0], out[1], out[2]
+                    same = same and _same_bits(y[base + a * 2 * N], y[base - N + a * 2 * N])
+                idx[2 * N + j] = 1 if same else 0
+                if same:
+                    continue
+            for c in range(6):
+                s[n, c] = work[c, i, j]
+            s[n, 6], s[n, 7], s[n, 8], s[n, 9] = chord[j], pivot, rho, nu
             for a in range(n_mem):
-                dy[base + a * 2 * N] = out[3 + a]
+                m[n, a] = y[base + a * 2 * N]
+            idx[n] = i * N + j
+            n += 1
+    mem_kernel(s.ctypes, m.ctypes, out.ctypes, n)
+    for q in range(n):
+        i, j = divmod(idx[q], N)
+        work[6, i, j], work[7, i, j], work[8, i, j] = out[q, 0], out[q, 1], out[q, 2]
+        for a in range(n_mem):
+            dy[N_BODY + idx[q] + a * 2 * N] = out[q, 3 + a]
+    for j in range(N):
+        if idx[2 * N + j]:  # the mirror strip's loads and memory rates, which are this strip's
+            work[6, 1, j], work[7, 1, j], work[8, 1, j] = work[6, 0, j], work[7, 0, j], work[8, 0, j]
+            for a in range(n_mem):
+                dy[N_BODY + N + j + a * 2 * N] = dy[N_BODY + j + a * 2 * N]
     strip_loads_into(TWB[k], roots, r, dr, side, kappa, work[6], work[7], work[8], loads)
     if frozen:
         for i in range(N_BODY):
@@ -514,7 +530,9 @@ def rk4_memory_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, 
     Y = np.empty((n_steps + 1, n_y))
     L = np.empty((n_steps + 1, 6))
     work = np.empty((N_WORK, 2, r.size))
-    s, m, out = np.empty(10), np.empty(max(n_mem, 1)), np.empty(3 + n_mem)
+    N2 = 2 * r.size
+    s, m, out = np.empty((N2, 10)), np.empty((N2, max(n_mem, 1))), np.empty((N2, 3 + n_mem))
+    idx = np.empty(3 * r.size, np.int64)
     tmp = np.empty(6)
     k1, k2, k3, k4, yt = np.empty(n_y), np.empty(n_y), np.empty(n_y), np.empty(n_y), np.empty(n_y)
     Y[0] = y0
@@ -523,24 +541,24 @@ def rk4_memory_compiled(y0, h, n_steps, TWB, omr, omr_dot, roots, r, chord, dr, 
         y = Y[n]
         j = (2 * n) % n_tab
         _memory_stage(y, j, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel, n_mem,
-                      work, s, m, out, mass, I, I_inv, g, L[n], k1, m_w, MB, Minv, frozen, reuse)
+                      work, s, m, out, idx, mass, I, I_inv, g, L[n], k1, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + 0.5 * h * k1[i]
         _memory_stage(yt, j + 1, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k2, m_w, MB, Minv, frozen, reuse)
+                      n_mem, work, s, m, out, idx, mass, I, I_inv, g, tmp, k2, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + 0.5 * h * k2[i]
         _memory_stage(yt, j + 1, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k3, m_w, MB, Minv, frozen, reuse)
+                      n_mem, work, s, m, out, idx, mass, I, I_inv, g, tmp, k3, m_w, MB, Minv, frozen, reuse)
         for i in range(n_y):
             yt[i] = y[i] + h * k3[i]
         _memory_stage(yt, j + 2, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu, mem_kernel,
-                      n_mem, work, s, m, out, mass, I, I_inv, g, tmp, k4, m_w, MB, Minv, frozen, reuse)
+                      n_mem, work, s, m, out, idx, mass, I, I_inv, g, tmp, k4, m_w, MB, Minv, frozen, reuse)
         finite = _rk4_step_into(y, h, k1, k2, k3, k4, Y[n + 1])
         y_new = Y[n + 1]
         done = n + 1
         if not finite or y_new[2] >= z_stop:
             break
     _memory_stage(Y[done], (2 * done) % n_tab, TWB, omr, omr_dot, roots, r, chord, dr, side, kappa, pivot, rho, nu,
-                  mem_kernel, n_mem, work, s, m, out, mass, I, I_inv, g, L[done], k1, m_w, MB, Minv, frozen, reuse)
+                  mem_kernel, n_mem, work, s, m, out, idx, mass, I, I_inv, g, L[done], k1, m_w, MB, Minv, frozen, reuse)
     return Y[: done + 1], L[: done + 1], done

@@ -94,7 +94,7 @@ class WingbeatMap:
         elif self.memory_kernel is not None:
             Y, L, _ = rk4_memory_compiled(y0, self.h, n, *self.frames, g.roots, s.r, s.chord, s.dr, g.side,
                                           g.kappa, g.pivot, g.rho, g.nu, self.memory_kernel, self.n_mem, e.mass, e.I,
-                                          e.I_inv, e.g, math.inf, e.m_w, *self.tables, frozen)
+                                          e.I_inv, e.g, math.inf, e.m_w, *self.tables, bool(frozen), True)
         else:
             Y, L, _ = rk4_python(self.eom, y0, self.h, n, self.frames, math.inf, frozen)
         return Y, L

@@ -340,3 +340,18 @@ def test_the_generated_memory_kernel_is_the_generic_readout_inside_and_far_outsi
     ok = np.arange(n) != 7
     col = np.abs(ref[ok]).max(axis=0)  # per output: F_t, F_n, M, then the memory rates
     assert np.all(np.abs(got[ok] - ref[ok]) <= 1e-12 * col)
+
+
+def test_the_memory_loop_is_compiled_once_for_every_model():
+    # each loaded model has its own jitted kernel; behind memory_cfunc's pointer they share one numba
+    # type, so a second model adds no compilation of the loop (and the same numbers fly the same bits)
+    from flightsim.dynamics import rk4_memory_compiled
+    from surrogate.registry import get_model
+
+    a, b = get_model("default"), get_model("default")
+    assert a.memory_kernel is not b.memory_kernel
+    Ya = _fly_memory(a, beats=1)[1]
+    n_sig = len(rk4_memory_compiled.signatures)
+    Yb = _fly_memory(b, beats=1)[1]
+    assert len(rk4_memory_compiled.signatures) == n_sig
+    np.testing.assert_array_equal(_bits(Ya), _bits(Yb))
