@@ -32,6 +32,15 @@ CANDIDATES = (
     {"taus": (2.0,), "reynolds": False, "features": "physics"},
     {"taus": (2.0,), "reynolds": True, "features": "products"},
     {"taus": (1.0, 4.0), "reynolds": True, "features": "products"},
+)
+
+#: All products over three lags: 9 memory states and ≈ 150 products, so a flight runs ≈ 20 % slower
+#: than with two lags (390-410 against 490-510 asymmetric wingbeats per CPU-second, case 3, same
+#: session, 2026-12-18), below issue 12's 500. On the 72 training runs of the shipped default its
+#: leave-one-trajectory-out median C_L R² was 0.585 against 0.581 for two lags, a tie, so it is
+#: left out of the default search (docs/decisions.md, "Surrogate (session 5)"):
+#: ``fit_nested(runs, test, candidates=CANDIDATES + SLOW_CANDIDATES)``.
+SLOW_CANDIDATES = (
     {"taus": (0.5, 2.0, 8.0), "reynolds": True, "features": "products"},
 )
 
