@@ -18,7 +18,9 @@ offers a scalar ``section_kernel`` and no memory, or a ``memory_kernel``
 ``f(s[10], m[n_memory], out[3 + n_memory])`` (section state in
 ``surrogate.section.STATE_FIELDS`` order, the strip's memory; out = F_t, F_n, M and
 the memory rates) with memory; otherwise the same scheme with a Python call to
-``model.forces`` per stage; or scipy's ``solve_ivp``.
+``model.forces`` per stage; or scipy's ``solve_ivp``. Both compiled paths evaluate the
+kernel once per mirror strip pair when the two wings' inputs (state, and memory) are
+bitwise identical, as they stay in symmetric flight (:func:`_memory_stage`).
 Every integrator stops when the altitude −z falls to ``min_altitude``, or keeps the
 history up to the last finite state if the flight diverges.
 """
