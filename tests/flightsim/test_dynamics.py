@@ -256,12 +256,18 @@ def _bits(a):
     return np.ascontiguousarray(a, dtype=float).view(np.int64)
 
 
-def test_mirror_reuse_of_the_memory_kernel_is_bit_for_bit_exact_with_the_default_model():
-    # symmetric flapping: each left strip takes its right mirror's loads and memory rates (one kernel
-    # call per pair); the same flight evaluating every strip gives the same bits, memory included
+@pytest.fixture(scope="module")
+def default_model():
+    """The shipped default (a memory model), loaded once: its kernel and memory RK4 compile once per load."""
     from surrogate.registry import get_model
 
-    model = get_model("default")
+    return get_model("default")
+
+
+def test_mirror_reuse_of_the_memory_kernel_is_bit_for_bit_exact_with_the_default_model(default_model):
+    # symmetric flapping: each left strip takes its right mirror's loads and memory rates (one kernel
+    # call per pair); the same flight evaluating every strip gives the same bits, memory included
+    model = default_model
     assert model.n_memory > 0 and model.memory_kernel is not None
     (t1, Y1, L1, M1, _), (t2, Y2, L2, M2, _) = (_fly_memory(model, mirror_reuse=r) for r in (True, False))
     for a, b in ((Y1, Y2), (L1, L2), (M1, M2)):
@@ -272,12 +278,10 @@ def test_mirror_reuse_of_the_memory_kernel_is_bit_for_bit_exact_with_the_default
     assert np.abs(mem).max() > 0 and np.all(Y1[:, [1, 4, 10, 12]] == 0.0)  # the wake builds; no lateral motion
 
 
-def test_an_asymmetric_memory_flight_with_reuse_matches_the_python_path():
+def test_an_asymmetric_memory_flight_with_reuse_matches_the_python_path(default_model):
     # the reuse must not trigger when the wings differ: compiled (reuse on) against model.forces/memory_rate
     # per stage (the generic path, the same numbers to round-off); and the stroke asymmetry rolls the body
-    from surrogate.registry import get_model
-
-    model = get_model("default")
+    model = default_model
 
     class PythonOnly:  # the same model without its compiled kernel
         name, n_memory = model.name, model.n_memory
@@ -312,13 +316,12 @@ def test_the_mirror_reuse_applies_to_every_strip_pair_of_a_symmetric_memory_flig
     assert np.abs(without[:, [4, 10, 12]]).max() > 0.0
 
 
-def test_the_generated_memory_kernel_is_the_generic_readout_inside_and_far_outside_the_box():
+def test_the_generated_memory_kernel_is_the_generic_readout_inside_and_far_outside_the_box(default_model):
     # the straight-line kernel flightsim calls (selects for the saturation) against the model's generic
     # path (_eval_one via forces/memory_rate) on states inside the box and far outside it, and on a NaN
-    from surrogate.registry import get_model
     from surrogate.section import STATE_FIELDS, SectionState
 
-    model = get_model("default")
+    model = default_model
     rng = np.random.default_rng(5)
     n = 300
     scale = np.where(np.arange(n) < n // 2, 1.0, 1e3)  # the second half saturates every atom
