@@ -172,10 +172,12 @@ def test_trim_with_a_wake_memory_model_balances_weight_on_a_periodic_orbit_of_bo
     from flightsim.trim import hover_trim
     from surrogate.registry import get_model
 
-    # the orbit's mean-force residual is the rectangle-rule mean of the RK4 loads against RK4's own O(h⁴)
-    # quadrature: for the shipped model 2.8e-5 of the weight at the default 100 steps per beat, 6.1e-6 at 200
-    # and 4.2e-7 at 400 (measured; 200 -> 400 is 14.5x, RK4's 2⁴), so the issue's ≤ 1e-6 is checked at 400
-    n = 400
+    # the orbit's mean-force residual is the rectangle-rule mean of the RK4 loads against RK4's own
+    # quadrature. For the shipped model (72-run fit) it is 8.1e-7 of the weight at 200 steps per beat,
+    # 1.15e-6 at 400 and 1.3e-7 at 800 (measured 2026-12-18): not monotone, as the saturated readout's
+    # loads are only piecewise smooth (the 24-run fit gave 6.1e-6 and 4.2e-7 at 200 and 400). The
+    # issue's ≤ 1e-6 is checked at 800.
+    n = 800
     model = get_model("wagner-ridge")  # one instance: each instance compiles its own memory kernel and RK4
     tr = hover_trim(model, steps_per_beat=n)
     np.testing.assert_allclose(tr.averaged_residual, 0.0, atol=1e-10)

@@ -21,7 +21,7 @@ DATA = Path(__file__).resolve().parents[2] / "data" / "sweeps" / "vpm" / "flight
 METRICS = ("CL_R2", "CD_R2", "CL_mean_rel_err")
 ISSUE = "targets per run: C_L R² 0.9, C_D R² 0.95, mean C_L 5 %"
 #: measured 2026-12-18: median over the 24 runs of C_L R², C_D R², |C_L mean rel. error|
-MEASURED = {"default": (0.505, 0.874, 0.296)}
+MEASURED = {"default": (0.602, 0.886, 0.240)}
 #: baselines whose median the default beats, per metric (measured the same day)
 BEATS = {"dickinson1999": METRICS, "sane2002": METRICS, "wang2004": METRICS}
 

@@ -153,9 +153,11 @@ def test_fit_wagner_ridge_nested_with_test_runs(study, fitted, capsys, tmp_path)
     assert (out / "test.csv").is_file()
     model = registry.get_model(str(out))
     assert model.kind == "wagner-ridge" and model.memory_kernel is not None
-    # the test run is the shape of data the model was trained on: a linear-in-features truth is recovered
+    # the test run is the shape of data the model was trained on: a qs-ridge truth (not exactly in
+    # wagner-ridge's span) is recovered; held out, C_L R² 0.981-0.999 with the default candidates
+    # (2026-12-18; 0.99+ while three lags with all products were searched)
     v = pd.read_csv(out / "validation.csv")
-    assert (v[v["model"] == "wagner-ridge"]["CL_R2"] > 0.99).all()
+    assert (v[v["model"] == "wagner-ridge"]["CL_R2"] > 0.97).all()
 
 
 def test_fit_wagner_ridge_refuses_a_test_run_that_is_also_training(study, tmp_path, capsys):
