@@ -165,6 +165,14 @@ def _clip(x, lo, hi):
     return lo if x < lo else (hi if x > hi else x)
 
 
+@njit(inline="always", error_model="numpy")
+def _box(x, lo, hi):
+    """_clip(x, lo, hi) for every x, NaN included (it stays NaN), as selects rather than branches
+    (the generated memory kernels' saturation)."""
+    t = hi if x > hi else x
+    return lo if x < lo else t
+
+
 @njit(cache=True, error_model="numpy")
 def _atoms(s, m, atoms, acc, lo, hi):
     """Fill atoms (degree 1) and acc (degree 2), saturated to the box [lo, hi] of their shapes
@@ -758,14 +766,7 @@ def build_memory_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_
         src += [f"    lam = rate * {f(1.0 / tau)}"]
         # the memory inputs (MEMORY_SOURCES) are local variables of the same names above
         src += [f"    out[{3 + gi * nt + ti}] = lam * ({g} - m{gi * nt + ti})" for gi, g in enumerate(memory)]
-
-    @njit(inline="always", error_model="numpy")
-    def _box(x, lo, hi):
-        """_clip(x, lo, hi) for every x, NaN included (it stays NaN), as selects rather than branches."""
-        t = hi if x > hi else x
-        return lo if x < lo else t
-
-    scope = {"math": math, "inf": math.inf, "_mid": _mid, "_box": _box, "_clip": _clip, "_lag_rate": _lag_rate}
+    scope = {"math": math, "inf": math.inf, "_mid": _mid, "_box": _box, "_lag_rate": _lag_rate}
     exec(compile("\n".join(src), "<wagner-ridge memory_kernel>", "exec"), scope)  # noqa: S102 - generated above
     # reassociation lets LLVM vectorise the long sums (round-off only; no nnan/ninf: the box may be ±inf)
     return njit(error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})(scope["memory_kernel"])
