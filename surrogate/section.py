@@ -167,6 +167,13 @@ class SectionModelBase:
 
     name = "base"
     n_memory = 0
+    #: attributes holding compiled code, which does not pickle: a copy (a process pool's) compiles
+    #: its own on first use
+    _compiled_slots = ("_kernel", "_kernel_key", "_batch_kernel")
+
+    def __getstate__(self):
+        state = super().__getstate__() or {}
+        return {k: v for k, v in state.items() if k not in self._compiled_slots}
 
     def __init__(self):
         self._memory = None

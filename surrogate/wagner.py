@@ -651,9 +651,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         """numba ``f(s, m, out)`` of the flightsim contract, weights baked in (compiled once per model)."""
         if not self.is_fitted:
             return None
-        if getattr(self, "_kernel", None) is None:
-            self._kernel = build_memory_kernel(*self._args(), memory=self._memory())
-        return self._kernel
+        return self._compiled("_kernel", build_memory_kernel)
 
     @property
     def memory_batch_kernel(self):
@@ -661,9 +659,17 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
         (:func:`build_memory_batch_kernel`; the layout of :func:`surrogate.section.batch_rows`)."""
         if not self.is_fitted:
             return None
-        if getattr(self, "_batch_kernel", None) is None:
-            self._batch_kernel = build_memory_batch_kernel(*self._args(), memory=self._memory())
-        return self._batch_kernel
+        return self._compiled("_batch_kernel", build_memory_batch_kernel)
+
+    def _compiled(self, slot: str, build):
+        """The kernel in ``slot``, rebuilt whenever the readout's arrays are (set_params, refit, load)."""
+        args = self._args()
+        key = self._args_cache[0]
+        cached = getattr(self, slot, None)
+        if cached is None or cached[0] != key:
+            cached = (key, build(*args, memory=self._memory()))
+            setattr(self, slot, cached)
+        return cached[1]
 
     # -- storage (plain JSON) ------------------------------------------------------------------
     def hyperparameters(self) -> dict:

@@ -114,6 +114,11 @@ def _verdict(p) -> str:
     return "yes" if p else "**no**"
 
 
+def _cell(text) -> str:
+    """Text for a Markdown table cell: a quantity such as ``max |C_L/C_L∞ − 1|`` keeps its bars."""
+    return str(text).replace("|", "\\|")
+
+
 def report_markdown(table: pd.DataFrame, results: dict, quick: bool, wall: float, n_pass: int, n_checked: int) -> str:
     lines = ["# cfd2d validation", "",
              f"Mode: {'quick' if quick else 'full'}; wall time {wall:.0f} s; "
@@ -126,7 +131,7 @@ def report_markdown(table: pd.DataFrame, results: dict, quick: bool, wall: float
              "|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples(index=False):
         unit = "" if r.kind == "abs" else " (rel)"
-        lines.append(f"| {r.case} | {r.quantity} | {r.solver} | {r.measured:.5g} | {r.reference:.5g} | "
+        lines.append(f"| {_cell(r.case)} | {_cell(r.quantity)} | {_cell(r.solver)} | {r.measured:.5g} | {r.reference:.5g} | "
                      f"{r.error:.3g}{unit} | {r.tolerance:g} | {_verdict(r.pass_)} |")
     lines += ["", "## Notes and sources", ""]
     for case, per_solver in results.items():

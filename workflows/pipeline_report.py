@@ -115,9 +115,6 @@ def fly_in_parallel(jobs: list, *, workers: int | None = None, progress=None) ->
     from concurrent.futures import ProcessPoolExecutor
 
     n = min(len(jobs), workers or os.cpu_count() or 1)
-    for model, _, _ in jobs:  # a compiled kernel does not travel; each process builds its own
-        if getattr(model, "_kernel", None) is not None:
-            model._kernel = None
     out: list = [None] * len(jobs)
     done = 0
     if n <= 1:

@@ -219,3 +219,20 @@ def test_periodic_running_mean_removes_step_jitter_and_wraps():
     m = V.periodic_running_mean(ph, smooth + jitter, 0.005)  # ±3 samples: 7 in the window
     np.testing.assert_allclose(m, smooth, atol=0.5 / 7 + 2e-3)
     assert abs(np.abs(m).max() - 1.0) < 0.5 / 7 + 2e-3 < abs(np.abs(smooth + jitter).max() - 1.0)
+
+
+def test_report_table_keeps_bars_inside_a_quantity():
+    """A quantity with |…| in its name (the Wagner case's worst relative error) stays one cell: every
+    table row splits into the header's eight cells on the unescaped bars."""
+    import re
+
+    from workflows.cfd_validate import report_markdown
+
+    table = pd.DataFrame([{"case": "impulsive_5deg", "quantity": "max |CL/CLinf / Phi - 1| on s in [1,20]",
+                           "solver": "dvm", "measured": 0.6, "reference": 0.6, "error": 0.007, "tolerance": 0.02,
+                           "kind": "rel", "pass_": True}])
+    md = report_markdown(table, {}, True, 1.0, 1, 1)
+    rows = [ln for ln in md.splitlines() if ln.startswith("| ")]
+    assert len(rows) == 2
+    for ln in rows:
+        assert len(re.split(r"(?<!\\)\|", ln.strip())[1:-1]) == 8

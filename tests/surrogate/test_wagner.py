@@ -134,6 +134,38 @@ def test_the_batch_kernel_is_the_scalar_kernel_vectorised(fitted):
     assert re.search(r"<[248] x double>", bk.inspect_llvm(bk.signatures[0]))  # packed float64 arithmetic
 
 
+def _kernel_forces(model, S, mem):
+    out = np.empty((S.shape[0], 3 + model.n_memory))
+    for i in range(S.shape[0]):
+        model.memory_kernel(np.ascontiguousarray(S[i]), np.ascontiguousarray(mem[:, i]), out[i])
+    return out[:, :3]
+
+
+def test_compiled_kernels_follow_set_params_and_a_pickled_copy(fitted):
+    """A fitted model's compiled kernels are rebuilt when a parameter they bake in changes (here
+    ``saturate``, on states far outside the box, where it matters), and a pickled copy (a process
+    pool's) compiles its own and gives the same forces as the numpy path."""
+    import pickle
+
+    m = _with_fit_of(WagnerRidge, fitted)
+    rng = np.random.default_rng(3)
+    n = 40
+    st = random_states(n, seed=9)
+    S = np.stack([np.ravel(getattr(st, k)) for k in STATE_FIELDS], axis=1)
+    S[:, 2:6] *= 1e3  # accelerations and rates far outside the training box: saturation clips them
+    mem = rng.uniform(-3, 3, (m.n_memory, n))
+    mem[-len(m.taus):] = np.abs(mem[-len(m.taus):])
+    st_big = SectionState(**{k: S[:, j] for j, k in enumerate(STATE_FIELDS)})
+    for saturate in (True, False, True):
+        m.set_params(saturate=saturate)
+        ref = m.forces(st_big, mem)
+        got = _kernel_forces(m, S, mem)
+        np.testing.assert_allclose(got, np.stack([ref.F_t, ref.F_n, ref.M], axis=1), rtol=1e-9, atol=1e-15)
+    assert not np.allclose(_kernel_forces(m, S, mem), _kernel_forces(m.set_params(saturate=False), S, mem))
+    copy = pickle.loads(pickle.dumps(m.set_params(saturate=True)))
+    np.testing.assert_allclose(_kernel_forces(copy, S, mem), _kernel_forces(m, S, mem), rtol=0, atol=0)
+
+
 def test_extended_memory_inputs_keep_kernel_symmetry_storage_and_bounds(series, tmp_path):
     """Lags of Ωc and u_t (``memory``): the generated kernel agrees with the generic path, both plate
     symmetries and the storage round-trip hold (check_section_model), and each new memory follows
