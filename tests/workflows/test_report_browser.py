@@ -3,7 +3,7 @@
 One ``wingbeat pipeline --quick`` run (module fixture, vpm; ≈ 2-3 min on the shared machine) is
 opened in headless Chromium: every image has loaded (natural width > 0), every link the
 browser resolves points at a file that exists, and a screenshot is kept for a person to look
-at (its path is printed; ``pytest -s`` shows it). The headline numbers are checked against
+at (its path is printed; ``pytest -s -n0`` shows it). The headline numbers are checked against
 independent code paths: the compare stage's table and flight histories, the fit's own
 leave-one-trajectory-out scores, the published Dickinson 1999 fit, and the wing geometry.
 """
@@ -32,8 +32,12 @@ def quick_dir(tmp_path_factory):
     if given:
         from pathlib import Path
 
+        from cfd2d.provenance import code_version
+
         meta = json.loads((Path(given) / "pipeline.json").read_text())
         assert meta["quick"] and (Path(given) / "report.html").is_file(), f"{given} is not a finished --quick run"
+        here = code_version("cfd2d", "surrogate", "flightsim", "workflows").split("+")[-1]
+        assert meta["code_version"].split("+")[-1] == here, f"{given} was made by other code than this tree's"
         return Path(given)
     out = tmp_path_factory.mktemp("pipeline-quick")
     run_pipeline(out, quick=True, progress=False)

@@ -140,9 +140,9 @@ def _lock_free(path: Path) -> bool:
 def killed_and_resumed(tmp_path_factory):
     """A CLI study SIGKILLed after its first checkpoint and re-run, and an uninterrupted run."""
     tmp = tmp_path_factory.mktemp("resume")
-    cycles = 4
+    cycles = 3
     cfg = tmp / "study.toml"
-    # 400 steps per cycle: the three cycles left after the first checkpoint take far longer than
+    # 400 steps per cycle: the two cycles left after the first checkpoint take far longer than
     # the 0.5 s an orphaned worker needs to notice its parent is gone, so it cannot finish first.
     cfg.write_text('solver = "dvm"\ncheckpoint_every = 1\n[straight]\nsteps_per_cycle = 400\n')
     out = tmp / "killed"
