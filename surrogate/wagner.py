@@ -24,6 +24,23 @@ The inputs are a parameter (``memory``): besides these three, Ωc (the velocity
 scale of rotational circulation), |w| cos 2α and u_t (the stroke's direction)
 may be lagged the same way (:data:`MEMORY_SOURCES`).
 
+Co-rotating lag (``"uvec"``). The mid-chord relative-velocity vector u = (u_t, u_n)
+lagged in world axes and read in section axes: a pair (p_t, p_n) per τ_i,
+
+    dp_t/dt = λ/τ_i (u_t − p_t) + Ω p_n,   dp_n/dt = λ/τ_i (u_n − p_n) − Ω p_t,
+    λ = (|w| + ν/c)/c,
+
+i.e. dP/dt = λ/τ_i (U − P) for the world-axis vectors (the ±Ω terms are the section
+axes turning under a vector fixed in the world). p is the velocity of the fluid the
+plate has dragged along over its last τ_i chords; after a stroke reversal or a fast
+pitch the section meets that fluid again at a different angle (wake capture,
+Dickinson, Lehmann & Sane 1999, Science 284), which a scalar lag of u_n or u_t, tied
+to the turning axes, cannot represent. Exact step with u held in world axes over the
+step: p_{n+1} = R(Ω dt)[u + (p_n − u) e^{−λ dt/τ_i}], R(θ) = [[cos θ, sin θ], [−sin θ,
+cos θ]]; a plate pitching at constant Ω in a uniform stream has p = u exactly.
+Parities: p_t those of u_t (M+, R−), p_n those of u_n (M−, R+). Measured in
+/work/exp/corot (docs/surrogate.md, "Co-rotating lag").
+
 Readout. Degree-1 atoms a (m/s): u_t, u_n, |w|, Ωc, |w| cos 2α = (u_t² − u_n²)/|w|,
 |w| sin 2α, |u_t|, |u_n| and the memories; degree-2 atoms: a_t c, a_n c, Ω̇ c².
 The features are products of two degree-1 atoms (``features="products"``: all of
@@ -63,26 +80,62 @@ TARGETS = ("C_t", "C_n", "C_m")
 #: memory inputs of the default model, in order (module docstring)
 MEMORY_INPUTS = ("un", "s2", "w")
 #: every input a memory may lag, in the order the states are stored: u_n, |w| sin 2α, Ωc (the
-#: rotational circulation's velocity scale), |w| cos 2α, u_t (the stroke's direction), |w|. |w| is
-#: always last: the Reynolds factor reads its longest lag, the last memory state.
-MEMORY_SOURCES = ("un", "s2", "oc", "c2", "ut", "w")
+#: rotational circulation's velocity scale), |w| cos 2α, u_t (the stroke's direction), "uvec" (the
+#: co-rotating lag of the vector (u_t, u_n): two states (p_t, p_n) per τ, module docstring), |w|.
+#: |w| is always last: the Reynolds factor reads its longest lag, the last memory state.
+MEMORY_SOURCES = ("un", "s2", "oc", "c2", "ut", "uvec", "w")
+#: index of "uvec" in MEMORY_SOURCES (a compile-time constant of the numba loops)
+UVEC = MEMORY_SOURCES.index("uvec")
 #: parity (mirror M, fore-aft R) of each target
 TARGET_PARITY = {"C_t": (1, -1), "C_n": (-1, 1), "C_m": (-1, -1)}
 #: degree-1 atoms before the memories: name, parity (M, R)
 BASE_ATOMS = (("ut", (1, -1)), ("un", (-1, 1)), ("w", (1, 1)), ("oc", (-1, -1)), ("c2", (1, 1)),
               ("s2", (-1, -1)), ("aut", (1, 1)), ("aun", (1, 1)))
-MEMORY_PARITY = {"un": (-1, 1), "s2": (-1, -1), "oc": (-1, -1), "c2": (1, 1), "ut": (1, -1), "w": (1, 1)}
+MEMORY_PARITY = {"un": (-1, 1), "s2": (-1, -1), "oc": (-1, -1), "c2": (1, 1), "ut": (1, -1), "w": (1, 1),
+                 "uvec": ((1, -1), (-1, 1))}  # the pair (p_t, p_n): the parities of u_t and u_n
 #: degree-2 atoms: name, parity
 ACCEL_ATOMS = (("atc", (1, -1)), ("anc", (-1, 1)), ("odc2", (-1, -1)))
 RIDGE_GRID = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
 
+def memory_width(g: str) -> int:
+    """States per lag length of memory input g: 2 for the pair "uvec", else 1."""
+    return 2 if g == "uvec" else 1
+
+
+def memory_size(taus, memory=MEMORY_INPUTS) -> int:
+    """Number of memory states: Σ_g width(g) · len(taus)."""
+    return sum(memory_width(g) for g in memory) * len(tuple(taus))
+
+
+def memory_index(taus, memory=MEMORY_INPUTS) -> list[list[int]]:
+    """Per input gi, per τ index ti: the state index of its first component (the pair "uvec" stores
+    (p_t, p_n) at [i, i + 1], τ by τ). For scalar inputs only this is gi·len(taus) + ti."""
+    nt, out, i = len(tuple(taus)), [], 0
+    for g in memory:
+        out.append([i + memory_width(g) * ti for ti in range(nt)])
+        i += memory_width(g) * nt
+    return out
+
+
+def _memory_atoms(taus, memory):
+    """(name, parity) of the memory states in storage order."""
+    out = []
+    for g in memory:
+        for t in taus:
+            if g == "uvec":
+                out += [(f"m_uvec_t_{t:g}", MEMORY_PARITY[g][0]), (f"m_uvec_n_{t:g}", MEMORY_PARITY[g][1])]
+            else:
+                out.append((f"m_{g}_{t:g}", MEMORY_PARITY[g]))
+    return out
+
+
 def atom_names(taus, memory=MEMORY_INPUTS) -> list[str]:
-    return [n for n, _ in BASE_ATOMS] + [f"m_{g}_{t:g}" for g in memory for t in taus]
+    return [n for n, _ in BASE_ATOMS] + [n for n, _ in _memory_atoms(taus, memory)]
 
 
 def atom_parities(taus, memory=MEMORY_INPUTS) -> list[tuple]:
-    return [p for _, p in BASE_ATOMS] + [MEMORY_PARITY[g] for g in memory for _ in taus]
+    return [p for _, p in BASE_ATOMS] + [p for _, p in _memory_atoms(taus, memory)]
 
 
 def memory_sources(memory) -> np.ndarray:
@@ -142,13 +195,14 @@ def _mid(s):
 
 @njit(cache=True, error_model="numpy")
 def _memory_inputs(ut, un, w, oc, g):
-    """g[:] = the inputs of :data:`MEMORY_SOURCES` (m/s) at a mid-chord state."""
+    """g[:] = the scalar inputs of :data:`MEMORY_SOURCES` (m/s) at a mid-chord state."""
     g[0] = un
     g[1] = -2.0 * un * ut / w if w > 0.0 else 0.0
     g[2] = oc
     g[3] = (ut * ut - un * un) / w if w > 0.0 else 0.0
     g[4] = ut
-    g[5] = w
+    g[5] = 0.0  # "uvec": a pair, integrated by the loops themselves (not a scalar input)
+    g[6] = w
 
 
 @njit(cache=True, error_model="numpy")
@@ -351,12 +405,22 @@ def _eval_one(s, m, out, gsel, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, 
     out[2] = Mh - d * Fn
     nt = taus.size
     rate = _lag_rate(w, c, nu, lo[12 + k], hi[12 + k])
-    g = np.empty(6)
+    g = np.empty(7)
     _memory_inputs(ut, un, w, oc, g)
+    j = 0
     for gi in range(gsel.size):
+        if gsel[gi] == UVEC:
+            # co-rotating pair: dp/dt = λ/τ (u − p) + Ω J p, J p = (p_n, −p_t) (module docstring)
+            for ti in range(nt):
+                lam = rate * (1.0 / taus[ti])
+                out[3 + j] = lam * (ut - m[j]) + om * m[j + 1]
+                out[4 + j] = lam * (un - m[j + 1]) - om * m[j]
+                j += 2
+            continue
         x = g[gsel[gi]]
         for ti in range(nt):
-            out[3 + gi * nt + ti] = rate * (1.0 / taus[ti]) * (x - m[gi * nt + ti])
+            out[3 + j] = rate * (1.0 / taus[ti]) * (x - m[j])
+            j += 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -373,22 +437,38 @@ def _eval_batch(S, Mem, gsel, taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W
 def _memory_series(S, dt, taus, gsel, rate_lo=-np.inf, rate_hi=np.inf):
     """Memory along a time series, causally, from zero: m_{n+1} = g_n + (m_n − g_n) e^{−λ_n dt}
     with the inputs and rates of step n (exact for the ODE with the state held over the step);
-    the rate (|w| + ν/c)/c saturated at [rate_lo, rate_hi]."""
+    the rate (|w| + ν/c)/c saturated at [rate_lo, rate_hi]. The pair "uvec" steps exactly with u
+    held in world axes: p_{n+1} = R(Ω_n dt)[u_n + (p_n − u_n) e^{−λ_n dt/τ}] (module docstring)."""
     n = S.shape[0]
     nt = taus.size
-    M = np.zeros((n, gsel.size * nt))
-    g = np.empty(6)
+    width = 0
+    for gi in range(gsel.size):
+        width += 2 if gsel[gi] == UVEC else 1
+    M = np.zeros((n, width * nt))
+    g = np.empty(7)
     for i in range(n - 1):
         ut, un, at, an, om, omd, c, d, rho, nu = _mid(S[i])
         w = math.sqrt(ut * ut + un * un)
         _memory_inputs(ut, un, w, om * c, g)
         rate = _lag_rate(w, c, nu, rate_lo, rate_hi)
+        k = 0
         for gi in range(gsel.size):
+            if gsel[gi] == UVEC:
+                cs = math.cos(om * dt)
+                sn = math.sin(om * dt)
+                for ti in range(nt):
+                    e = math.exp(-rate / taus[ti] * dt)
+                    xt = ut + (M[i, k] - ut) * e
+                    xn = un + (M[i, k + 1] - un) * e
+                    M[i + 1, k] = cs * xt + sn * xn
+                    M[i + 1, k + 1] = -sn * xt + cs * xn
+                    k += 2
+                continue
             x = g[gsel[gi]]
             for ti in range(nt):
-                k = gi * nt + ti
                 e = math.exp(-rate / taus[ti] * dt)
                 M[i + 1, k] = x + (M[i, k] - x) * e
+                k += 1
     return M
 
 
@@ -409,18 +489,39 @@ def _feature_matrix(S, Mem, idx, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def _equilibrium(S, taus, gsel):
+def _equilibrium(S, taus, gsel, rate_lo=-np.inf, rate_hi=np.inf):
+    """The memory of a steady state (every memory rate zero): m = g for a scalar input; for the pair
+    "uvec" the solution of (u − p) a + Ω J p = 0, a = λ/τ (λ saturated at [rate_lo, rate_hi] as the
+    memory rates are), p = a/(a² + Ω²) · (a u_t + Ω u_n, a u_n − Ω u_t) (p = u when a² + Ω² = 0)."""
     n = S.shape[0]
     nt = taus.size
-    M = np.empty((n, gsel.size * nt))
-    g = np.empty(6)
+    width = 0
+    for gi in range(gsel.size):
+        width += 2 if gsel[gi] == UVEC else 1
+    M = np.empty((n, width * nt))
+    g = np.empty(7)
     for i in range(n):
         ut, un, at, an, om, omd, c, d, rho, nu = _mid(S[i])
         w = math.sqrt(ut * ut + un * un)
         _memory_inputs(ut, un, w, om * c, g)
+        k = 0
         for gi in range(gsel.size):
+            if gsel[gi] == UVEC:
+                rate = _lag_rate(w, c, nu, rate_lo, rate_hi)
+                for ti in range(nt):
+                    a = rate / taus[ti]
+                    det = a * a + om * om
+                    if det > 0.0:
+                        M[i, k] = a * (a * ut + om * un) / det
+                        M[i, k + 1] = a * (a * un - om * ut) / det
+                    else:
+                        M[i, k] = ut
+                        M[i, k + 1] = un
+                    k += 2
+                continue
             for ti in range(nt):
-                M[i, gi * nt + ti] = g[gsel[gi]]
+                M[i, k] = g[gsel[gi]]
+                k += 1
     return M
 
 
@@ -437,7 +538,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     Parameters
     ----------
     taus : tuple of float
-        Lag lengths in chords travelled (three memory states per length).
+        Lag lengths in chords travelled (one memory state per input and length, two for "uvec").
     ridge : float or "auto"
         Penalty per row on unit-RMS features; "auto" picks it per target from
         :data:`RIDGE_GRID` by leave-one-run-out error inside the training runs.
@@ -449,7 +550,8 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     memory : tuple of str
         The inputs each lagged at every τ, in the order of :data:`MEMORY_SOURCES` and ending
         with "w" (|w|: the Reynolds factor reads its longest lag): "un", "s2" (|w| sin 2α),
-        "oc" (Ωc), "c2" (|w| cos 2α), "ut", "w". Default: u_n, |w| sin 2α, |w|.
+        "oc" (Ωc), "c2" (|w| cos 2α), "ut", "uvec" (the co-rotating lag of the vector (u_t, u_n):
+        the pair (p_t, p_n) at every τ, module docstring), "w". Default: u_n, |w| sin 2α, |w|.
     saturate : bool
         Saturate the readout's inputs at the training range: each degree-1 atom a is
         replaced by V·clip(a/V, lo, hi), each degree-2 atom b by V²·clip(b/V², lo, hi), and r
@@ -506,7 +608,7 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
 
     @property
     def n_memory(self) -> int:
-        return len(tuple(self.memory)) * len(tuple(self.taus))
+        return memory_size(self.taus, tuple(self.memory))
 
     @property
     def is_fitted(self) -> bool:
@@ -612,7 +714,8 @@ class WagnerRidge(SectionModelBase, BaseEstimator):
     def _evaluate(self, state: SectionState, memory):
         S = state_matrix(state)
         if memory is None:
-            Mem = _equilibrium(S, np.array(self._validated()), memory_sources(self._memory()))
+            lo, hi = self.saturation_box()  # the memory rates' saturated lag rate: the same steady state
+            Mem = _equilibrium(S, np.array(self._validated()), memory_sources(self._memory()), lo[-1], hi[-1])
         else:
             Mem = np.ascontiguousarray(np.asarray(memory, float).reshape(self.n_memory, -1).T)
             if Mem.shape[0] != S.shape[0]:
@@ -730,8 +833,8 @@ def _kernel_lines(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m, mem
     side-effect free, so LLVM turns them into selects (and, in the batch loop, vector blends)."""
     taus = [float(t) for t in taus]
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    nt = len(taus)
-    k = len(memory) * nt
+    k = memory_size(taus, memory)
+    at_idx = memory_index(taus, memory)
 
     def f(x: float) -> str:
         return repr(float(x))  # round-trips exactly; inf (no box) is bound in the kernels' scope
@@ -786,8 +889,13 @@ def _kernel_lines(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W_m, C_m, mem
            f"rate = {clip('lr', 12 + k)}"]
     for ti, tau in enumerate(taus):
         src += [f"lam = rate * {f(1.0 / tau)}"]
-        # the memory inputs (MEMORY_SOURCES) are local variables of the same names above
-        src += [f"{out(3 + gi * nt + ti)} = lam * ({g} - m{gi * nt + ti})" for gi, g in enumerate(memory)]
+        for gi, g in enumerate(memory):
+            j = at_idx[gi][ti]
+            if g == "uvec":  # the co-rotating pair: dp/dt = λ/τ (u − p) + Ω J p (module docstring)
+                src += [f"{out(3 + j)} = lam * (ut - m{j}) + om * m{j + 1}",
+                        f"{out(4 + j)} = lam * (un - m{j + 1}) - om * m{j}"]
+            else:  # the scalar memory inputs (MEMORY_SOURCES) are local variables of the same names above
+                src += [f"{out(3 + j)} = lam * ({g} - m{j})"]
     return src
 
 
@@ -828,7 +936,7 @@ def build_memory_batch_kernel(taus, lo, hi, P_t, W_t, C_t, P_n, W_n, C_n, P_m, W
     (the square roots, divisions, blends and the products of the readout as packed instructions)
     with no alias check. Same values as the scalar kernel up to the reassociation of the sums.
     """
-    k = len(tuple(memory)) * len(tuple(taus))
+    k = memory_size(taus, tuple(memory))
     B = BATCH_WIDTH
     m0, o0, rows = batch_rows(k)
 
