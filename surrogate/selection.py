@@ -55,9 +55,19 @@ MEMORY_CANDIDATES = (
     {"taus": (2.0,), "reynolds": True, "features": "products", "memory": ("un", "s2", "oc", "w")},
 )
 
-#: The candidate lists of ``wingbeat fit --search``: "standard" (the default search, the fast kernels)
-#: and "wide" (also the slower three-lag products and the lags of further inputs).
-SEARCHES = {"standard": CANDIDATES, "wide": CANDIDATES + SLOW_CANDIDATES + MEMORY_CANDIDATES}
+#: The shipped default's hyperparameters plus the co-rotating lag of the velocity pair ("uvec",
+#: surrogate.wagner) at the same lags: fixed, not searched (only the ridge penalties are chosen, by
+#: the inner LOTO). Measured in /work/exp/corot, variant "a" (docs/decisions.md, "Co-rotating lag");
+#: shipped as wingbeat/data/models/wagner-ridge-corot.
+COROT_CANDIDATES = (
+    {"taus": (1.0, 4.0), "reynolds": True, "features": "products", "memory": ("un", "s2", "uvec", "w")},
+)
+
+#: The candidate lists of ``wingbeat fit --search``: "standard" (the default search, the fast kernels),
+#: "wide" (also the slower three-lag products and the lags of further inputs) and "corot" (the fixed
+#: co-rotating-lag model, COROT_CANDIDATES).
+SEARCHES = {"standard": CANDIDATES, "wide": CANDIDATES + SLOW_CANDIDATES + MEMORY_CANDIDATES,
+            "corot": COROT_CANDIDATES}
 
 
 @dataclass

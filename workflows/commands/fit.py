@@ -34,9 +34,10 @@ def register(subparsers) -> None:
     p.add_argument("--name", help="model name in the card (default: the kind)")
     p.add_argument("--no-validate", action="store_true", help="skip leave-one-trajectory-out validation")
     p.add_argument("--no-figures", action="store_true", help="write no figures (a small folder to ship)")
-    p.add_argument("--search", choices=("standard", "wide"),
-                   help="wagner-ridge candidates: standard (default; fast kernels) or wide (also three-lag "
-                        "products and lags of Ωc and u_t: slower flights)")
+    p.add_argument("--search", choices=("standard", "wide", "corot"),
+                   help="wagner-ridge candidates: standard (default; fast kernels), wide (also three-lag "
+                        "products and lags of Ωc and u_t: slower flights) or corot (fixed: the default's lags "
+                        "plus the co-rotating lag of the velocity pair, memory un,s2,uvec,w)")
     add_format(p)
     add_force(p)
     add_quiet(p)
