@@ -9,7 +9,8 @@ from surrogate.registry import get_model
 from surrogate.section import SectionForces
 
 
-@pytest.mark.parametrize("name", [*sorted(BASELINES), "default", "wagner-ridge", "wagner-ridge-steady"])
+@pytest.mark.parametrize("name", [*sorted(BASELINES), "default", "wagner-ridge", "wagner-ridge-steady",
+                                  "wagner-ridge-corot"])
 def test_shipped_models_keep_the_contract(name):
     from surrogate.registry import MODELS_DIR
 

@@ -1,4 +1,4 @@
-"""The shipped default (and wagner-ridge-steady) on a second, independent sample of the training space.
+"""The shipped default (and wagner-ridge-steady, wagner-ridge-corot) on a second, independent sample of the training space.
 
 data/sweeps/vpm/flight24s1 is a 24-run Latin hypercube of data/sweeps/flight.toml drawn with another
 seed (1) than the training sweep (0): the same kinematic families and ranges, motions the model was
@@ -23,7 +23,9 @@ ISSUE = "targets per run: C_L R² 0.9, C_D R² 0.95, mean C_L 5 %"
 #: measured 2026-12-18: median over the 24 runs of C_L R², C_D R², |C_L mean rel. error|
 MEASURED = {"default": (0.602, 0.886, 0.240),
             # measured 2026-12-21: trained also on steady translation (docs/surrogate.md)
-            "wagner-ridge-steady": (0.546, 0.885, 0.192)}
+            "wagner-ridge-steady": (0.546, 0.885, 0.192),
+            # measured 2026-12-22: the default plus the co-rotating lag (docs/surrogate.md, "Co-rotating lag")
+            "wagner-ridge-corot": (0.605, 0.897, 0.211)}
 #: baselines whose median the default beats, per metric (measured the same day)
 BEATS = {"dickinson1999": METRICS, "sane2002": METRICS, "wang2004": METRICS}
 

@@ -22,8 +22,10 @@ DATA = Path(__file__).resolve().parents[2] / "data" / "sweeps" / "vpm" / "steady
 LATE = 10.0
 #: measured 2026-12-21: median |late mean C_L error|, |late mean C_D error|
 MEASURED = {"default": (0.344, 0.157), "wagner-ridge-steady": (0.060, 0.031),
-            "dickinson1999": (0.507, 0.252), "sane2002": (0.507, 0.252), "wang2004": (0.137, 0.087)}
-MODELS = ("default", "wagner-ridge-steady")
+            "dickinson1999": (0.507, 0.252), "sane2002": (0.507, 0.252), "wang2004": (0.137, 0.087),
+            # measured 2026-12-22: worse than the default here (flapping-only training; docs/surrogate.md)
+            "wagner-ridge-corot": (0.579, 0.423)}
+MODELS = ("default", "wagner-ridge-steady", "wagner-ridge-corot")
 
 
 def late_errors(name, model, runs):
