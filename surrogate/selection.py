@@ -57,7 +57,7 @@ MEMORY_CANDIDATES = (
 
 #: The shipped default's hyperparameters plus the co-rotating lag of the velocity pair ("uvec",
 #: surrogate.wagner) at the same lags: fixed, not searched (only the ridge penalties are chosen, by
-#: the inner LOTO). Measured in /work/exp/corot, variant "a" (docs/decisions.md, "Co-rotating lag");
+#: the inner LOTO). Measured: docs/surrogate.md, "Co-rotating lag";
 #: shipped as wingbeat/data/models/wagner-ridge-corot.
 COROT_CANDIDATES = (
     {"taus": (1.0, 4.0), "reynolds": True, "features": "products", "memory": ("un", "s2", "uvec", "w")},

@@ -38,8 +38,8 @@ Dickinson, Lehmann & Sane 1999, Science 284), which a scalar lag of u_n or u_t, 
 to the turning axes, cannot represent. Exact step with u held in world axes over the
 step: p_{n+1} = R(Ω dt)[u + (p_n − u) e^{−λ dt/τ_i}], R(θ) = [[cos θ, sin θ], [−sin θ,
 cos θ]]; a plate pitching at constant Ω in a uniform stream has p = u exactly.
-Parities: p_t those of u_t (M+, R−), p_n those of u_n (M−, R+). Measured in
-/work/exp/corot (docs/surrogate.md, "Co-rotating lag").
+Parities: p_t those of u_t (M+, R−), p_n those of u_n (M−, R+). Measured: docs/surrogate.md,
+"Co-rotating lag".
 
 Readout. Degree-1 atoms a (m/s): u_t, u_n, |w|, Ωc, |w| cos 2α = (u_t² − u_n²)/|w|,
 |w| sin 2α, |u_t|, |u_n| and the memories; degree-2 atoms: a_t c, a_n c, Ω̇ c².
