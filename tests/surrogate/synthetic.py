@@ -52,3 +52,13 @@ def write_run(folder, motion, model, cycles=4, steps_per_cycle=160, noise=0.0, s
 
 def write_study(root, model, motions=cfd2d.problem.STUDY_TRAJECTORIES, **kw):
     return [write_run(root / m, m, model, **kw) for m in motions]
+
+
+def known_study_series(root):
+    """The four study trajectories (3 cycles, 120 steps each) with the known model's forces, as the
+    fitting code's series (first cycle dropped): the training set of the wagner-ridge tests."""
+    from surrogate.fit import to_series
+    from surrogate.io import read_training_runs
+
+    write_study(root, known_model(), cycles=3, steps_per_cycle=120)
+    return [to_series(r, 1) for r in read_training_runs([root])]

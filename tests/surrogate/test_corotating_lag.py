@@ -13,13 +13,11 @@ import pytest
 
 from surrogate import storage
 from surrogate.contract import batch_buffer, batch_outputs, check_section_model, random_states
-from surrogate.fit import to_series
-from surrogate.io import read_training_runs
 from surrogate.section import BATCH_WIDTH, STATE_FIELDS, SectionState
 from surrogate.wagner import (WagnerRidge, _equilibrium, _memory_series, atom_names, atom_parities, memory_sources,
                               shape_names, state_matrix)
 
-from synthetic import known_model, write_study
+from synthetic import known_study_series
 
 MEMORY = ("un", "s2", "uvec", "w")
 TAUS = (1.0, 4.0)
@@ -27,9 +25,7 @@ TAUS = (1.0, 4.0)
 
 @pytest.fixture(scope="module")
 def series(tmp_path_factory):
-    root = tmp_path_factory.mktemp("corot")
-    write_study(root, known_model(), cycles=3, steps_per_cycle=120)
-    return [to_series(r, 1) for r in read_training_runs([root])]
+    return known_study_series(tmp_path_factory.mktemp("corot"))
 
 
 @pytest.fixture(scope="module")

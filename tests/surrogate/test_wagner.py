@@ -19,14 +19,12 @@ from surrogate.section import BATCH_WIDTH, STATE_FIELDS, SectionState, batch_row
 from surrogate.selection import nested_loto
 from surrogate.wagner import MEMORY_INPUTS, WagnerRidge, _memory_series, memory_sources, state_matrix
 
-from synthetic import known_model, write_study
+from synthetic import known_study_series
 
 
 @pytest.fixture(scope="module")
 def series(tmp_path_factory):
-    root = tmp_path_factory.mktemp("wagner")
-    write_study(root, known_model(), cycles=3, steps_per_cycle=120)
-    return [to_series(r, 1) for r in read_training_runs([root])]
+    return known_study_series(tmp_path_factory.mktemp("wagner"))
 
 
 @pytest.fixture(scope="module")
